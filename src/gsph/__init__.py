@@ -1,0 +1,11 @@
+"""gsph: Godunov smoothed particle hydrodynamics (Inutsuka 2002) with Numba kernels."""
+__version__ = "0.1.0"
+
+from . import analytic, hydro, io, kernels, problems
+from .boundaries import Box
+from .particles import Particles
+from .scene import Scene
+from .simulation import Simulation, SimulationError
+
+__all__ = ["Box", "Particles", "Scene", "Simulation", "SimulationError", "analytic", "hydro",
+           "io", "kernels", "problems", "__version__"]

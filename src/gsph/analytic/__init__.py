@@ -1,0 +1,4 @@
+"""Analytic reference solutions for validation problems."""
+from .riemann import riemann
+
+__all__ = ["riemann"]

@@ -1,0 +1,42 @@
+"""Errors of a snapshot against a scene's exact solution."""
+import numpy as np
+
+__all__ = ["exact_profiles", "l1_errors", "binned_profile"]
+
+
+def exact_profiles(scene, x, t):
+    """Exact rho, v, p, u at positions ``x`` and time ``t`` for a scene with a reference."""
+    ref = scene.reference
+    if not ref or ref.get("kind") != "riemann":
+        raise ValueError(f"scene {scene.name!r} has no exact solution to compare with")
+    from .analytic import riemann
+
+    return riemann(ref["left"], ref["right"], ref["gamma"], x, t,
+                   x_interface=ref["x_interface"])
+
+
+def l1_errors(ds, scene, x_range=None):
+    """Mean |f - f_exact| over particles with ``x_range[0] < x < x_range[1]``.
+
+    Returns a dict with keys rho, v, p, u (v is the x component).
+    """
+    x = ds["x"].values[:, 0]
+    sel = np.ones(len(x), bool) if x_range is None else (x > x_range[0]) & (x < x_range[1])
+    ex = exact_profiles(scene, x[sel], float(ds.attrs["time"]))
+    sim = {"rho": ds["rho"].values, "v": ds["v"].values[:, 0], "p": ds["p"].values,
+           "u": ds["u"].values}
+    return {k: float(np.mean(np.abs(sim[k][sel] - ex[k]))) for k in ("rho", "v", "p", "u")}
+
+
+def binned_profile(ds, field, edges):
+    """Mean of ``field`` in bins of x (for 2D/3D slabs): (centres, means)."""
+    x = ds["x"].values[:, 0]
+    vals = ds[field].values
+    vals = vals[:, 0] if vals.ndim == 2 else vals
+    idx = np.digitize(x, edges) - 1
+    ok = (idx >= 0) & (idx < len(edges) - 1)
+    sums = np.bincount(idx[ok], weights=vals[ok], minlength=len(edges) - 1)
+    counts = np.bincount(idx[ok], minlength=len(edges) - 1)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    with np.errstate(invalid="ignore"):
+        return centres, sums / counts

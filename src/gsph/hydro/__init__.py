@@ -1,0 +1,4 @@
+"""Hydrodynamics schemes."""
+from .godunov import Godunov
+
+__all__ = ["Godunov"]

@@ -1,0 +1,114 @@
+"""Summation density, smoothing length from density, gradients and signal speeds.
+
+All kernels gather over the CSR rows of a :class:`gsph.neighbours.PairList` (one row per
+particle, its pairs in a fixed order), so each particle's sum is computed by one thread in
+a fixed order and the result does not depend on the number of threads.
+
+References: Inutsuka (2002, JCP 179, 238) §4 (h from a smoothed density) and eq. (13)
+(Gaussian kernel); Kitajima, Inutsuka & Seno (2025, arXiv:2510.18251) for iterating h at
+start-up.
+"""
+import math
+
+import numba
+import numpy as np
+from numba import prange
+
+from ..kernels import gaussian_wd
+
+__all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
+
+
+@numba.njit(cache=True, parallel=True)
+def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max):
+    """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
+    density rho*_i = sum_j m_j W(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
+    included, in one pass over the neighbours."""
+    rho = np.empty(n_rows)
+    rho_star = np.empty(n_rows)
+    q2 = q_max * q_max
+    for i in prange(n_rows):
+        hi = h[i]
+        hs = c_smooth * hi
+        hinvd = hi ** (-dim)
+        hsinvd = hs ** (-dim)
+        s = mass[i] * norm * hinvd
+        t = mass[i] * norm * hsinvd
+        for k in range(offsets[i], offsets[i + 1]):
+            rp = r[pair[k]]
+            r2 = rp * rp
+            mj = mass[other[k]]
+            s += mj * gaussian_wd(r2, hi, hinvd, norm, q2)
+            t += mj * gaussian_wd(r2, hs, hsinvd, norm, q2)
+        rho[i] = s
+        rho_star[i] = t
+    return rho, rho_star
+
+
+def smoothing_length(mass, rho_star, dim, eta):
+    """h_i = eta (m_i / rho*_i)^(1/d) (I02 §4)."""
+    return eta * (mass / rho_star) ** (1.0 / dim)
+
+
+@numba.njit(cache=True, parallel=True)
+def gradients_and_signal_speed(n_rows, offsets, pair, other, sign, dx, r, mass, h, rho, p, c,
+                               vel, dim, norm, q_max, with_gradients,
+                               grad_rho, grad_p, grad_v, v_sig):
+    """Gradients of rho, P and v and the pairwise signal speed of each particle.
+
+    Gradients use the difference form grad f_i = sum_j (m_j/rho_j)(f_j - f_i) grad_i W(h_i)
+    with grad_i W = -2 (x_i - x_j)/h_i^2 W (I02 eq. 13); ``grad_v[i, a, b]`` = d v_b / d x_a.
+    They are filled only when ``with_gradients`` (second order or cubic interpolation).
+
+    The signal speed is v_sig,i = max(c_i, max_j [ (c_i + c_j)/2 - 3/2 min(0, v_ij . e_ij) ]),
+    which reduces to c_i in uniform gas (the Lagrangian CFL of I02 §4) and bounds the step
+    of colliding cold flows, where c alone would allow an unbounded step.
+    """
+    q2 = q_max * q_max
+    for i in prange(n_rows):
+        hi = h[i]
+        hinvd = hi ** (-dim)
+        fac = -2.0 / (hi * hi)
+        vs = c[i]
+        if with_gradients:
+            for a in range(3):
+                grad_rho[i, a] = 0.0
+                grad_p[i, a] = 0.0
+                for b in range(3):
+                    grad_v[i, a, b] = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = other[k]
+            pk = pair[k]
+            s = sign[k]
+            x0 = s * dx[pk, 0]
+            x1 = s * dx[pk, 1]
+            x2 = s * dx[pk, 2]
+            rr = r[pk]
+            if rr > 0.0:
+                w_ij = ((vel[i, 0] - vel[j, 0]) * x0 + (vel[i, 1] - vel[j, 1]) * x1
+                        + (vel[i, 2] - vel[j, 2]) * x2) / rr
+                cand = 0.5 * (c[i] + c[j]) - 1.5 * min(0.0, w_ij)
+                if cand > vs:
+                    vs = cand
+            if with_gradients:
+                wk = gaussian_wd(rr * rr, hi, hinvd, norm, q2)
+                if wk == 0.0:
+                    continue
+                f = mass[j] / rho[j] * fac * wk
+                gx = f * x0
+                gy = f * x1
+                gz = f * x2
+                d = rho[j] - rho[i]
+                grad_rho[i, 0] += d * gx
+                grad_rho[i, 1] += d * gy
+                grad_rho[i, 2] += d * gz
+                d = p[j] - p[i]
+                grad_p[i, 0] += d * gx
+                grad_p[i, 1] += d * gy
+                grad_p[i, 2] += d * gz
+                for b in range(3):
+                    d = vel[j, b] - vel[i, b]
+                    grad_v[i, 0, b] += d * gx
+                    grad_v[i, 1, b] += d * gy
+                    grad_v[i, 2, b] += d * gz
+        v_sig[i] = vs

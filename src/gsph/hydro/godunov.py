@@ -1,0 +1,318 @@
+"""Godunov SPH pair forces (Inutsuka 2002, JCP 179, 238).
+
+Every pair (i, j) exchanges momentum and energy through the solution (P*, v*) of a 1D
+Riemann problem along e_ij = (x_i - x_j)/|x_i - x_j|.  With variable h the pair vector is
+(I02 eqs. 67-68, "EoM7/EoE7")
+
+    G_ij = V2_ij(h_i) grad_i W(x_i - x_j, sqrt2 h_i) + V2_ij(h_j) grad_i W(x_i - x_j, sqrt2 h_j),
+
+and the equations of motion and energy are
+
+    dv_i/dt = -sum_j m_j P*_ij G_ij,     du_i/dt = -sum_j m_j P*_ij (v*_ij - v*_i) . G_ij,
+
+integrated with the time-centred velocity v*_i = v_i + dv_i/2 so that total energy is
+conserved to round-off (I02 eq. CoE).  Each pair's Riemann problem is solved once (one
+thread per pair, into pair arrays), then gathered per particle in a fixed order, so the
+result is bitwise independent of the number of threads.
+
+V2_ij(h) is the 1D-projected kernel-weighted mean of 1/rho^2 (I02 eqs. 51-64): constant
+("none"), linear or cubic Hermite interpolation of V = 1/rho along the pair axis.
+"""
+import math
+
+import numba
+import numpy as np
+from numba import prange
+
+from ..kernels import Gaussian
+from .riemann import solve, solver_code
+
+__all__ = ["Godunov"]
+
+INTERPOLATIONS = {"none": 0, "linear": 1, "cubic": 2}
+LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
+
+
+@numba.njit(cache=True, inline="always")
+def _mc_slope(slope, dq, rr):
+    """Van Leer's monotonised-central limit of one particle's slope against the pair jump
+    dq = q_i - q_j, with the far-side difference reconstructed as 2 slope rr - dq
+    (Iwasaki & Inutsuka 2011 form)."""
+    d = slope * rr
+    dp = 2.0 * d - dq
+    if d * dq <= 0.0 or d * dp <= 0.0:
+        return 0.0
+    m = min(2.0 * abs(dq), abs(d), 2.0 * abs(dp))
+    return math.copysign(m, d) / rr
+
+
+@numba.njit(cache=True, inline="always")
+def _v2_moments(a, b, c, d, h2):
+    """<V^2> and <s V^2> over the weight W_1D(s, h/sqrt2) for V = a s^3 + b s^2 + c s + d.
+
+    Moments <s^2> = h^2/4, <s^4> = 3h^4/16, <s^6> = 15h^6/64 (I02 eqs. 52, 63-64).
+    """
+    h4 = h2 * h2
+    h6 = h4 * h2
+    v2 = (15.0 / 64.0 * h6 * a * a + 3.0 / 16.0 * h4 * (2.0 * a * c + b * b)
+          + 0.25 * h2 * (2.0 * b * d + c * c) + d * d)
+    sv2 = 15.0 / 32.0 * h6 * a * b + 3.0 / 8.0 * h4 * (a * d + b * c) + 0.5 * h2 * c * d
+    return v2, sv2
+
+
+@numba.njit(cache=True, parallel=True)
+def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, gamma,
+                order, interp, solver, limiter, c_shock, dim, norm, q_max, g_out, w_out):
+    """For every pair: V2_ij, the Riemann states, (P*, v*); writes P* G_ij and P* v* e.G_ij.
+
+    Second order (I02 §3.2): each side is its linear profile averaged over the domain of
+    dependence c Δt next to the interface s*, evaluated at s* ± c Δt/2 and kept inside the
+    pair segment; velocity slopes of opposite sign are zeroed, all slopes are zeroed where
+    C_shock e.(v_j - v_i) > min(c_i, c_j); a pair whose reconstructed density or pressure
+    is not positive falls back to first order.
+    """
+    q2 = q_max * q_max
+    for k in prange(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        rr = r[k]
+        ex = dx[k, 0] / rr
+        ey = dx[k, 1] / rr
+        ez = dx[k, 2] / rr
+        vi = 1.0 / rho[i]
+        vj = 1.0 / rho[j]
+        hi2 = h[i] * h[i]
+        hj2 = h[j] * h[j]
+        hm2 = 0.5 * (hi2 + hj2)
+        # --- interpolation of V = 1/rho along s (origin at the pair midpoint, i at +r/2)
+        if interp == 0:
+            v2i = 0.5 * (vi * vi + vj * vj)
+            v2j = v2i
+            sstar = 0.0
+        else:
+            ca = 0.0
+            cb = 0.0
+            cc = (vi - vj) / rr
+            cd = 0.5 * (vi + vj)
+            if interp == 2:
+                dvi = -(ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]) * vi * vi
+                dvj = -(ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]) * vj * vj
+                if dvi * dvj >= 0.0:
+                    ca = -2.0 * (vi - vj) / (rr * rr * rr) + (dvi + dvj) / (rr * rr)
+                    cb = (dvi - dvj) / (2.0 * rr)
+                    cc = 1.5 * (vi - vj) / rr - 0.25 * (dvi + dvj)
+                    cd = 0.5 * (vi + vj) - 0.125 * (dvi - dvj) * rr
+            v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
+            v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
+            v2m, sv2m = _v2_moments(ca, cb, cc, cd, hm2)
+            sstar = sv2m / v2m
+            half = 0.5 * rr
+            if sstar > half:
+                sstar = half
+            elif sstar < -half:
+                sstar = -half
+        # --- Riemann states: R from i, L from j
+        uR = vel[i, 0] * ex + vel[i, 1] * ey + vel[i, 2] * ez
+        uL = vel[j, 0] * ex + vel[j, 1] * ey + vel[j, 2] * ez
+        rhoR = rho[i]
+        pR = p[i]
+        rhoL = rho[j]
+        pL = p[j]
+        if order == 2 and c_shock * (uL - uR) <= min(c[i], c[j]):
+            dri = ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]
+            drj = ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]
+            dpi = ex * grad_p[i, 0] + ey * grad_p[i, 1] + ez * grad_p[i, 2]
+            dpj = ex * grad_p[j, 0] + ey * grad_p[j, 1] + ez * grad_p[j, 2]
+            dui = 0.0
+            duj = 0.0
+            e0 = (ex, ey, ez)
+            for a in range(3):
+                for b in range(3):
+                    dui += e0[a] * e0[b] * grad_v[i, a, b]
+                    duj += e0[a] * e0[b] * grad_v[j, a, b]
+            if limiter == 0:
+                if dui * duj < 0.0:
+                    dui = 0.0
+                    duj = 0.0
+            elif limiter == 1:
+                if dui * duj < 0.0:
+                    dui = 0.0
+                    duj = 0.0
+                if dri * drj < 0.0:
+                    dri = 0.0
+                    drj = 0.0
+                if dpi * dpj < 0.0:
+                    dpi = 0.0
+                    dpj = 0.0
+            else:
+                dri = _mc_slope(dri, rhoR - rhoL, rr)
+                drj = _mc_slope(drj, rhoR - rhoL, rr)
+                dpi = _mc_slope(dpi, pR - pL, rr)
+                dpj = _mc_slope(dpj, pR - pL, rr)
+                dui = _mc_slope(dui, uR - uL, rr)
+                duj = _mc_slope(duj, uR - uL, rr)
+            half = 0.5 * rr
+            offR = min(sstar + 0.5 * c[i] * dt, half) - half
+            offL = max(sstar - 0.5 * c[j] * dt, -half) + half
+            rR = rhoR + dri * offR
+            qR = pR + dpi * offR
+            rL = rhoL + drj * offL
+            qL = pL + dpj * offL
+            if rR > 0.0 and qR > 0.0 and rL > 0.0 and qL > 0.0:
+                rhoR = rR
+                pR = qR
+                rhoL = rL
+                pL = qL
+                uR = uR + dui * offR
+                uL = uL + duj * offL
+        pstar, vstar = solve(solver, rhoL, pL, uL, rhoR, pR, uR, gamma)
+        # --- pair vector G_ij (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
+        gi = 0.0
+        wi = 0.0
+        r2 = rr * rr
+        hs = math.sqrt(2.0 * hi2)
+        if r2 < q2 * 2.0 * hi2:
+            wi = norm * hs ** (-dim) * math.exp(-0.5 * r2 / hi2)
+            gi = v2i * wi / hi2
+        hs = math.sqrt(2.0 * hj2)
+        if r2 < q2 * 2.0 * hj2:
+            wj = norm * hs ** (-dim) * math.exp(-0.5 * r2 / hj2)
+            gi += v2j * wj / hj2
+        # G_ij = -gi * dx
+        f = -pstar * gi
+        g_out[k, 0] = f * dx[k, 0]
+        g_out[k, 1] = f * dx[k, 1]
+        g_out[k, 2] = f * dx[k, 2]
+        w_out[k] = vstar * f * rr
+
+
+@numba.njit(cache=True, parallel=True)
+def gather_pair_terms(n_rows, offsets, pair, other, sign, mass, g, w, acc, work):
+    """acc_i = -sum_j m_j P* G_ij and work_i = sum_j m_j P* v*_ij . G_ij (I02 eq. 67-68)."""
+    for i in prange(n_rows):
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        aw = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            q = pair[k]
+            f = sign[k] * mass[other[k]]
+            ax -= f * g[q, 0]
+            ay -= f * g[q, 1]
+            az -= f * g[q, 2]
+            aw += f * w[q]
+        acc[i, 0] = ax
+        acc[i, 1] = ay
+        acc[i, 2] = az
+        work[i] = aw
+
+
+@numba.njit(cache=True, parallel=True)
+def time_centred_update(pos, vel, u, acc, work, dt):
+    """dv = a dt, v* = v + dv/2, du = -dt W - v*.dv, x += v* dt (I02 §3.5, eq. CoE)."""
+    for i in prange(pos.shape[0]):
+        vdv = 0.0
+        for a in range(3):
+            dv = dt * acc[i, a]
+            vs = vel[i, a] + 0.5 * dv
+            vdv += vs * dv
+            pos[i, a] += vs * dt
+            vel[i, a] += dv
+        u[i] += -dt * work[i] - vdv
+
+
+class Godunov:
+    """Godunov SPH of Inutsuka (2002).
+
+    Parameters
+    ----------
+    order : {1, 2}
+        1: first-order Riemann states (the particle values); 2: MUSCL-type states with
+        half-step characteristic tracing (I02 §3.2), I02 monotonicity constraint and a
+        first-order fallback that keeps every state positive.
+    interpolation : {"none", "linear", "cubic"}
+        Interpolation of V = 1/rho along the pair axis for V2_ij (I02 eqs. 51-64).
+    riemann : {"exact", "hllc", "two_shock"}
+        Riemann solver (see :mod:`gsph.hydro.riemann`).
+    limiter : {"monotone", "i02", "van_leer"}
+        Second-order slope limiter. "i02": the constraint of I02 §3.2 (velocity slopes of
+        opposite sign are zeroed); "monotone" (default): the same product test applied to
+        the density and pressure slopes too; "van_leer": the monotonised-central limiter
+        in the form of Iwasaki & Inutsuka (2011). All three keep the I02 shock switch.
+    cfl : float
+        Courant factor of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i (I02 §4).
+    c_shock : float
+        Shock-detector constant of the monotonicity constraint (I02: about 3).
+    eta : float
+        h_i = eta (m_i / rho*_i)^(1/d) (I02 §4).
+    c_smooth : float
+        rho*_i is summed with kernel width c_smooth h_i (I02: 1-2). At most sqrt2 (the
+        default), so the neighbour list of the sqrt2 h force kernel covers it.
+    kernel : gsph.kernels.Gaussian
+        The Gaussian kernel and its truncation radius.
+
+    Examples
+    --------
+    >>> Godunov(order=2, interpolation="cubic", riemann="exact")
+    Godunov(order=2, interpolation='cubic', riemann='exact', limiter='monotone', cfl=0.5)
+    """
+
+    name = "godunov"
+
+    def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
+                 c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None):
+        if order not in (1, 2):
+            raise ValueError(f"order must be 1 or 2, got {order!r}")
+        if interpolation not in INTERPOLATIONS:
+            raise ValueError(f"unknown interpolation {interpolation!r}; "
+                             f"choose one of {sorted(INTERPOLATIONS)}")
+        self.solver = solver_code(riemann)
+        if limiter not in LIMITERS:
+            raise ValueError(f"unknown limiter {limiter!r}; choose one of {sorted(LIMITERS)}")
+        self.limiter = limiter
+        for name, val, lo, hi in (("cfl", cfl, 0.0, 1.0), ("c_shock", c_shock, 0.0, math.inf),
+                                  ("eta", eta, 0.0, math.inf), ("c_smooth", c_smooth, 0.0, math.sqrt(2.0))):
+            if not (isinstance(val, (int, float)) and lo < val <= hi):
+                raise ValueError(f"{name} must be a number in ({lo}, {hi}], got {val!r}")
+        kernel = Gaussian() if kernel is None else kernel
+        if not isinstance(kernel, Gaussian):
+            raise TypeError("Godunov SPH needs the Gaussian kernel (gsph.kernels.Gaussian): "
+                            "its pair force rests on the Gaussian product identity")
+        self.order = int(order)
+        self.interpolation = interpolation
+        self.riemann = riemann
+        self.cfl = float(cfl)
+        self.c_shock = float(c_shock)
+        self.eta = float(eta)
+        self.c_smooth = float(c_smooth)
+        self.kernel = kernel
+
+    @property
+    def needs_gradients(self):
+        """Gradients are computed only for second order or cubic interpolation."""
+        return self.order == 2 or self.interpolation == "cubic"
+
+    def config(self):
+        """Options as a plain dict (for snapshots and checkpoints)."""
+        return dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
+                    riemann=self.riemann, limiter=self.limiter, cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
+                    c_smooth=self.c_smooth, kernel=self.kernel.name, q_max=self.kernel.q_max)
+
+    def accelerations(self, pairs, state, dt, n_rows):
+        """Pair loop and gather: (acc, work) for the first ``n_rows`` particles."""
+        npair = pairs.i.shape[0]
+        g = np.empty((npair, 3))
+        w = np.empty(npair)
+        pair_fluxes(pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, state.c,
+                    state.vel, state.h, state.grad_rho, state.grad_p, state.grad_v, dt,
+                    state.gamma, self.order, INTERPOLATIONS[self.interpolation], self.solver,
+                    LIMITERS[self.limiter], self.c_shock, state.dim, state.norm, self.kernel.q_max, g, w)
+        acc = np.empty((n_rows, 3))
+        work = np.empty(n_rows)
+        gather_pair_terms(n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
+                          state.mass, g, w, acc, work)
+        return acc, work
+
+    def __repr__(self):
+        return (f"Godunov(order={self.order}, interpolation={self.interpolation!r}, "
+                f"riemann={self.riemann!r}, limiter={self.limiter!r}, cfl={self.cfl})")

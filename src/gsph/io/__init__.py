@@ -1,0 +1,4 @@
+"""Snapshot input and output."""
+from .snapshot import read, write
+
+__all__ = ["read", "write"]

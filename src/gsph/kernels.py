@@ -1,0 +1,152 @@
+"""Smoothing kernels.
+
+The Godunov SPH equations of Inutsuka (2002, JCP 179, 238, eq. 13) rest on the Gaussian
+
+    W(r, h) = (h sqrt(pi))^-d exp(-r^2 / h^2),
+
+because the product of two Gaussians is a Gaussian (the pair force is a kernel of width
+sqrt(2) h).  In practice it is truncated at ``r = q_max h``; the truncated kernel is
+renormalised so that it still integrates to one.  The relative weight the truncation
+discards is the regularised upper incomplete gamma function Gamma(d/2, q_max^2) / Gamma(d/2)
+(1D: erfc(q), 2D: exp(-q^2), 3D: erfc(q) + 2 q exp(-q^2)/sqrt(pi)); for the default
+``q_max = 3`` this is 2.2e-5, 1.2e-4 and 4.4e-4 in 1, 2 and 3 dimensions, and the kernel
+value at the cut is exp(-9) = 1.2e-4 of its central value.
+
+A compact kernel (Wendland C4, Dehnen & Aly 2012, MNRAS 425, 1068, table 1) is provided
+for schemes that do not rely on the Gaussian product identity.
+"""
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["Gaussian", "WendlandC4", "gaussian_tail"]
+
+
+def gaussian_tail(q, dim):
+    """Weight of a unit Gaussian kernel beyond ``r = q h`` in ``dim`` dimensions."""
+    if dim == 1:
+        return math.erfc(q)
+    if dim == 2:
+        return math.exp(-q * q)
+    if dim == 3:
+        return math.erfc(q) + 2.0 * q * math.exp(-q * q) / math.sqrt(math.pi)
+    raise ValueError(f"dim must be 1, 2 or 3, got {dim!r}")
+
+
+@numba.njit(cache=True, inline="always")
+def gaussian_wd(r2, h, hinvd, norm, q_max2):
+    """Truncated Gaussian from the squared distance ``r2``: W = norm * h^-d exp(-r2/h^2).
+
+    ``hinvd`` is h^-d, ``q_max2`` = q_max^2. Returns 0 beyond the truncation radius.
+    The gradient is ``grad_i W = -2 (x_i - x_j) / h^2 * W`` (Inutsuka 2002, eq. 13).
+    """
+    q2 = r2 / (h * h)
+    if q2 >= q_max2:
+        return 0.0
+    return norm * hinvd * math.exp(-q2)
+
+
+class Gaussian:
+    """Gaussian kernel ``W = (h sqrt(pi))^-d exp(-r^2/h^2)`` truncated at ``q_max h``.
+
+    Parameters
+    ----------
+    q_max : float
+        Truncation radius in units of h (default 3). The kernel is renormalised so that
+        its integral stays one; see the module docstring for the discarded weight.
+
+    Examples
+    --------
+    >>> k = Gaussian()
+    >>> round(float(k.w(0.0, 1.0, dim=1)), 6)
+    0.564202
+    """
+
+    name = "gaussian"
+
+    def __init__(self, q_max=3.0):
+        q_max = float(q_max)
+        if not (math.isfinite(q_max) and q_max >= 2.0):
+            raise ValueError(f"q_max must be a finite number >= 2, got {q_max!r}")
+        self.q_max = q_max
+
+    def norm(self, dim):
+        """Normalisation constant c_d such that W = c_d h^-d exp(-r^2/h^2) integrates to 1."""
+        return math.pi ** (-0.5 * dim) / (1.0 - gaussian_tail(self.q_max, dim))
+
+    def truncation_error(self, dim):
+        """Fraction of the untruncated kernel's weight that lies beyond ``q_max h``."""
+        return gaussian_tail(self.q_max, dim)
+
+    def support(self, h):
+        """Radius beyond which W(r, h) is zero."""
+        return self.q_max * np.asarray(h)
+
+    def w(self, r, h, dim):
+        """Kernel value (numpy, vectorised)."""
+        r = np.asarray(r, dtype=float)
+        h = np.asarray(h, dtype=float)
+        q = r / h
+        val = self.norm(dim) * h ** (-dim) * np.exp(-q * q)
+        return np.where(q < self.q_max, val, 0.0)
+
+    def dw_dr(self, r, h, dim):
+        """Radial derivative dW/dr (numpy, vectorised)."""
+        r = np.asarray(r, dtype=float)
+        h = np.asarray(h, dtype=float)
+        return -2.0 * r / (h * h) * self.w(r, h, dim)
+
+    def __repr__(self):
+        return f"Gaussian(q_max={self.q_max})"
+
+
+class WendlandC4:
+    """Wendland C4 kernel with compact support radius ``H`` (Dehnen & Aly 2012, table 1).
+
+    1D: ``W = 3/(2H) (1-q)^5 (1 + 5q + 8q^2)``; 2D/3D: ``W = c_d/H^d (1-q)^6 (1 + 6q + 35/3 q^2)``
+    with c_2 = 9/pi and c_3 = 495/(32 pi), for q = r/H < 1.
+
+    Examples
+    --------
+    >>> k = WendlandC4()
+    >>> float(k.w(1.0, 1.0, dim=3))
+    0.0
+    """
+
+    name = "wendland4"
+    q_max = 1.0
+
+    _norm = {1: 1.5, 2: 9.0 / math.pi, 3: 495.0 / (32.0 * math.pi)}
+
+    def norm(self, dim):
+        """Normalisation constant c_d (W = c_d H^-d f(q))."""
+        if dim not in self._norm:
+            raise ValueError(f"dim must be 1, 2 or 3, got {dim!r}")
+        return self._norm[dim]
+
+    def support(self, h):
+        """Radius beyond which W is zero (the support radius H itself)."""
+        return np.asarray(h, dtype=float)
+
+    def w(self, r, h, dim):
+        """Kernel value (numpy, vectorised)."""
+        q = np.clip(np.asarray(r, dtype=float) / np.asarray(h, dtype=float), 0.0, 1.0)
+        if dim == 1:
+            f = (1 - q) ** 5 * (1 + 5 * q + 8 * q * q)
+        else:
+            f = (1 - q) ** 6 * (1 + 6 * q + 35.0 / 3.0 * q * q)
+        return self.norm(dim) * np.asarray(h, dtype=float) ** (-dim) * f
+
+    def dw_dr(self, r, h, dim):
+        """Radial derivative dW/dr (numpy, vectorised)."""
+        h = np.asarray(h, dtype=float)
+        q = np.clip(np.asarray(r, dtype=float) / h, 0.0, 1.0)
+        if dim == 1:
+            df = -14.0 * q * (1 + 4 * q) * (1 - q) ** 4
+        else:
+            df = -56.0 / 3.0 * q * (1 + 5 * q) * (1 - q) ** 5
+        return self.norm(dim) * h ** (-dim - 1) * df
+
+    def __repr__(self):
+        return "WendlandC4()"

@@ -1,0 +1,43 @@
+"""Profiles against exact solutions (needs matplotlib: ``pip install gsph[plot]``)."""
+import numpy as np
+
+from .compare import exact_profiles
+
+__all__ = ["plot_tube"]
+
+
+def plot_tube(ds, scene, path=None, title=None):
+    """Density, velocity, pressure and internal energy against x, over the exact solution.
+
+    Returns the matplotlib Figure; saves it to ``path`` when given.
+    """
+    try:
+        import matplotlib
+        if path is not None:
+            matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as err:  # pragma: no cover - depends on the environment
+        raise ImportError("plotting needs matplotlib: pip install 'gsph[plot]'") from err
+    x = ds["x"].values[:, 0]
+    t = float(ds.attrs["time"])
+    lo, hi = scene.box.lo[0], scene.box.hi[0]
+    xf = np.linspace(lo, hi, 2000)
+    ex = exact_profiles(scene, xf, t)
+    sim = {"rho": ds["rho"].values, "v": ds["v"].values[:, 0], "p": ds["p"].values,
+           "u": ds["u"].values}
+    labels = {"rho": r"$\rho$", "v": r"$v_x$", "p": r"$P$", "u": r"$u$"}
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    for ax, key in zip(axes.ravel(), ("rho", "v", "p", "u")):
+        ax.plot(xf, ex[key], "k-", lw=1.2, label="exact")
+        ax.plot(x, sim[key], ".", ms=3, color="C3", label="gsph")
+        ax.set_ylabel(labels[key])
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("x")
+    axes[0, 0].legend(loc="best")
+    fig.suptitle(title or f"{scene.name}: N = {len(x)}, t = {t:.4g}")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig

@@ -1,0 +1,323 @@
+"""Simulation: the time loop over a plan of steps built from what the scene asks for."""
+import math
+import sys
+import time as _time
+
+import numpy as np
+
+from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
+from .hydro.godunov import Godunov, time_centred_update
+from .neighbours import find_pairs
+from .scene import Scene
+
+__all__ = ["Simulation", "SimulationError"]
+
+_SQRT2 = math.sqrt(2.0)
+
+
+class SimulationError(RuntimeError):
+    """The state became unphysical (NaN, non-positive density or energy)."""
+
+
+class _Fields:
+    """Per-step fields of real particles followed by their ghosts (code units)."""
+
+    def __init__(self, n_real, pos, vel, mass, h, u, parent, flip, dim, gamma, norm):
+        self.n_real = n_real
+        self.pos = pos
+        self.vel = vel
+        self.mass = mass
+        self.h = h
+        self.u = u
+        self.parent = parent
+        self.flip = flip
+        self.dim = dim
+        self.gamma = gamma
+        self.norm = norm
+        n = len(pos)
+        self.rho = np.empty(n)
+        self.p = np.empty(n)
+        self.c = np.empty(n)
+        self.grad_rho = np.zeros((n, 3))
+        self.grad_p = np.zeros((n, 3))
+        self.grad_v = np.zeros((n, 3, 3))
+
+    def copy_to_ghosts(self, *names):
+        """Give every ghost its parent's value of each named field (vectors mirrored)."""
+        n, par, f = self.n_real, self.parent, self.flip
+        for name in names:
+            a = getattr(self, name)
+            if a.ndim == 1:
+                a[n:] = a[par]
+            elif a.ndim == 2:
+                a[n:] = a[par] * f
+            else:
+                a[n:] = a[par] * f[:, :, None] * f[:, None, :]
+
+
+class Simulation:
+    """Evolve a :class:`gsph.Scene`.
+
+    Parameters
+    ----------
+    scene : gsph.Scene
+        Initial state, box and equation of state.
+    hydro : gsph.hydro.Godunov, optional
+        Hydrodynamics scheme (default ``Godunov()``: order 2, linear, exact solver).
+
+    Examples
+    --------
+    >>> import gsph
+    >>> sim = gsph.Simulation(gsph.problems.sod(n=40))
+    >>> sim.plan
+    ['boundaries', 'neighbours', 'density', 'gradients', 'godunov_pairs', 'update']
+    >>> sim.run(t_end=0.01, progress=False)
+    >>> round(sim.time, 6)
+    0.01
+    """
+
+    def __init__(self, scene, hydro=None):
+        if not isinstance(scene, Scene):
+            raise TypeError(f"scene must be a gsph.Scene, got {type(scene).__name__}")
+        hydro = Godunov() if hydro is None else hydro
+        if not isinstance(hydro, Godunov):
+            raise TypeError(f"hydro must be a gsph.hydro scheme, got {type(hydro).__name__}")
+        self.scene = scene
+        self.hydro = hydro
+        self.box = scene.box
+        self.dim = scene.dim
+        self.gamma = scene.gamma
+        parts = scene.particles
+        self.ids = parts.ids.copy()
+        self.pos = parts.pos.copy()
+        self.vel = parts.vel.copy()
+        self.mass = parts.mass.copy()
+        self.u = parts.u.copy()
+        self.time = 0.0
+        self.step_count = 0
+        self.last_dt = 0.0
+        self._norm = hydro.kernel.norm(self.dim)
+        self._reach_factor = hydro.kernel.q_max * _SQRT2
+        self._fields = None
+        self.plan = self._build_plan()
+        self.h = parts.h.copy() if parts.h is not None else self._initial_h_guess()
+        self._converge_h()
+        self._history = []
+        self._record()
+
+    # ------------------------------------------------------------------ plan
+    def _build_plan(self):
+        plan = []
+        if self.box.walls.any() or self.box.periodic.any():
+            plan.append("boundaries")
+        plan += ["neighbours", "density"]
+        if self.hydro.needs_gradients:
+            plan.append("gradients")
+        plan += ["godunov_pairs", "update"]
+        return plan
+
+    # ------------------------------------------------------------ smoothing length
+    def _initial_h_guess(self):
+        vol = self.box.volume if (self.box.periodic | self.box.walls)[:self.dim].all() else \
+            float(np.prod(np.ptp(self.pos[:, :self.dim], axis=0) + 1e-300))
+        rho_mean = self.mass.sum() / vol
+        return self.hydro.eta * (self.mass / rho_mean) ** (1.0 / self.dim)
+
+    def _converge_h(self, tol=1e-4, max_iter=100):
+        """Iterate h <- eta (m / rho*(h))^(1/d) at start-up (Kitajima et al. 2025).
+
+        The truncated kernel's jump at its cut-off (1.2e-4 of the peak for q_max = 3) can
+        leave a limit cycle of that size, so the loop accepts a change below 1e-3 once
+        ``max_iter`` is reached.
+        """
+        for _ in range(max_iter):
+            f = self._prepare(gradients=False)
+            h_new = f.h_next
+            change = np.max(np.abs(h_new / self.h - 1.0))
+            self.h = h_new
+            self._fields = None
+            if change < tol:
+                return
+        if change < 1e-3:
+            return
+        raise SimulationError(f"the smoothing lengths did not converge at start-up "
+                              f"(last relative change {change:.2e} after {max_iter} iterations)")
+
+    # ------------------------------------------------------------------ step
+    def _prepare(self, gradients=True):
+        """Ghosts, neighbours, density, gradients and signal speeds at the current state."""
+        if self._fields is not None:
+            return self._fields
+        n = len(self.pos)
+        reach = self._reach_factor * self.h
+        if "boundaries" in self.plan:
+            self.box.wrap(self.pos, self.vel)
+            gpos, gvel, parent, flip = self.box.ghosts(self.pos, self.vel, reach.max())
+        else:
+            gpos, gvel = np.empty((0, 3)), np.empty((0, 3))
+            parent, flip = np.empty(0, np.int64), np.empty((0, 3))
+        f = _Fields(n, np.concatenate([self.pos, gpos]), np.concatenate([self.vel, gvel]),
+                    np.concatenate([self.mass, self.mass[parent]]),
+                    np.concatenate([self.h, self.h[parent]]),
+                    np.concatenate([self.u, self.u[parent]]),
+                    parent, flip, self.dim, self.gamma, self._norm)
+        pairs = find_pairs(f.pos, np.concatenate([reach, reach[parent]]), self.dim,
+                           lo=self.box.lo, hi=self.box.hi, periodic=self.box.periodic,
+                           n_real=n)
+        q_max = self.hydro.kernel.q_max
+        rho, rho_star = density_sums(n, pairs.offsets, pairs.pair, pairs.other, pairs.r,
+                                     f.mass, f.h, self.hydro.c_smooth, self.dim, self._norm,
+                                     q_max)
+        f.rho[:n] = rho
+        f.p[:n] = (self.gamma - 1.0) * rho * self.u
+        f.c[:n] = np.sqrt(self.gamma * f.p[:n] / rho)
+        f.copy_to_ghosts("rho", "p", "c")
+        f.h_next = smoothing_length(self.mass, rho_star, self.dim, self.hydro.eta)
+        if not gradients:
+            return f
+        f.v_sig = np.empty(n)
+        gradients_and_signal_speed(n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
+                                   pairs.dx, pairs.r, f.mass, f.h, f.rho, f.p, f.c, f.vel,
+                                   self.dim, self._norm, q_max, self.hydro.needs_gradients,
+                                   f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
+        if self.hydro.needs_gradients:
+            f.copy_to_ghosts("grad_rho", "grad_p", "grad_v")
+        f.pairs = pairs
+        self._fields = f
+        return f
+
+    def timestep(self):
+        """dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i (I02 §4) at the current state."""
+        f = self._prepare()
+        n = f.n_real
+        dx = (self.mass / f.rho[:n]) ** (1.0 / self.dim)
+        return self.hydro.cfl * float(np.min(dx / f.v_sig))
+
+    def step(self, dt=None):
+        """Advance one step (of ``dt``, or of the CFL step when None)."""
+        f = self._prepare()
+        if dt is None:
+            dt = self.timestep()
+        n = f.n_real
+        acc, work = self.hydro.accelerations(f.pairs, f, dt, n)
+        time_centred_update(self.pos, self.vel, self.u, acc, work, dt)
+        self.h = f.h_next
+        self._fields = None
+        self.time += dt
+        self.step_count += 1
+        self.last_dt = dt
+        self._check_state()
+        self._record()
+
+    def _check_state(self):
+        for name in ("pos", "vel", "u"):
+            a = getattr(self, name)
+            bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                raise SimulationError(f"{name} of particle {i} became {a[i]} at step "
+                                      f"{self.step_count}, t = {self.time:.6g}")
+        if np.any(self.u <= 0):
+            i = int(np.flatnonzero(self.u <= 0)[0])
+            raise SimulationError(f"internal energy of particle {i} became {self.u[i]:.3e} "
+                                  f"at step {self.step_count}, t = {self.time:.6g}; "
+                                  "try a smaller cfl")
+
+    def run(self, t_end, progress=None, max_steps=None):
+        """Advance to time ``t_end`` (code units).
+
+        Parameters
+        ----------
+        t_end : float
+            End time; the last step is shortened to land on it.
+        progress : bool or None
+            Print a progress line to stderr every few seconds; None shows it only once
+            the run has taken more than 5 s.
+        max_steps : int, optional
+            Stop after this many steps even if ``t_end`` is not reached.
+        """
+        t_end = float(t_end)
+        if not math.isfinite(t_end) or t_end < self.time:
+            raise ValueError(f"t_end must be a finite time >= the current time {self.time}, "
+                             f"got {t_end!r}")
+        start = _time.perf_counter()
+        last_print = start
+        steps = 0
+        while self.time < t_end * (1 - 1e-14) and (max_steps is None or steps < max_steps):
+            dt = self.timestep()
+            if self.time + dt > t_end:
+                dt = t_end - self.time
+            self.step(dt)
+            steps += 1
+            now = _time.perf_counter()
+            show = progress if progress is not None else (now - start > 5.0)
+            if show and (now - last_print > 2.0):
+                last_print = now
+                rate = steps / (now - start)
+                eta = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
+                print(f"gsph: step {self.step_count}  t = {self.time:.5g} / {t_end:.5g}  "
+                      f"dt = {self.last_dt:.3e}  {rate:.1f} steps/s  ~{eta:.0f} s left",
+                      file=sys.stderr, flush=True)
+        self.wall_time = _time.perf_counter() - start
+        self.steps_taken = steps
+
+    # --------------------------------------------------------------- outputs
+    def _record(self):
+        m = self.mass
+        mom = (m[:, None] * self.vel).sum(axis=0)
+        ekin = 0.5 * float(np.sum(m * np.einsum("ij,ij->i", self.vel, self.vel)))
+        eth = float(np.sum(m * self.u))
+        self._history.append((self.time, self.step_count, self.last_dt, float(m.sum()),
+                              mom, ekin, eth, ekin + eth))
+
+    def diagnostics(self):
+        """Conserved quantities over time as an ``xarray.Dataset`` on dimension ``time``."""
+        import xarray as xr
+
+        h = self._history
+        t = np.array([r[0] for r in h])
+        ds = xr.Dataset(
+            {"step": ("time", np.array([r[1] for r in h])),
+             "dt": ("time", np.array([r[2] for r in h])),
+             "mass": ("time", np.array([r[3] for r in h])),
+             "momentum": (("time", "xyz"), np.array([r[4] for r in h])),
+             "E_kin": ("time", np.array([r[5] for r in h])),
+             "E_th": ("time", np.array([r[6] for r in h])),
+             "E_tot": ("time", np.array([r[7] for r in h]))},
+            coords={"time": t, "xyz": ["x", "y", "z"]})
+        long = {"step": "step number", "dt": "time step that ended here",
+                "mass": "total mass", "momentum": "total momentum",
+                "E_kin": "kinetic energy", "E_th": "thermal energy",
+                "E_tot": "total energy"}
+        for k, v in long.items():
+            ds[k].attrs["long_name"] = v
+        return ds
+
+    def snapshot(self):
+        """The current particle state as an ``xarray.Dataset`` with dims ("particle", "xyz")."""
+        import xarray as xr
+
+        from . import __version__
+
+        f = self._prepare()
+        n = f.n_real
+        ds = xr.Dataset(
+            {"x": (("particle", "xyz"), self.pos.copy()),
+             "v": (("particle", "xyz"), self.vel.copy()),
+             "m": ("particle", self.mass.copy()),
+             "u": ("particle", self.u.copy()),
+             "rho": ("particle", f.rho[:n].copy()),
+             "p": ("particle", f.p[:n].copy()),
+             "h": ("particle", self.h.copy())},
+            coords={"particle_id": ("particle", self.ids.copy()), "xyz": ["x", "y", "z"]},
+            attrs={"time": self.time, "step": self.step_count, "dim": self.dim,
+                   "gamma": self.gamma, "scene": self.scene.name,
+                   "kernel": repr(self.hydro.kernel), "scheme": repr(self.hydro),
+                   "gsph_version": __version__, "units": "dimensionless code units"})
+        long = {"x": "position", "v": "velocity", "m": "mass",
+                "u": "specific internal energy", "rho": "density", "p": "pressure",
+                "h": "smoothing length (Gaussian width, W ~ exp(-r^2/h^2))"}
+        for k, v in long.items():
+            ds[k].attrs["long_name"] = v
+            ds[k].attrs["units"] = ""
+        return ds

@@ -1,0 +1,287 @@
+"""Tests for the star-state Riemann solvers in gsph.hydro.riemann."""
+import math
+
+import numpy as np
+import pytest
+
+from gsph.hydro import riemann as rs
+from gsph.hydro.riemann import (EXACT, HLLC, SOLVERS, TWO_SHOCK, exact_star, hllc_star,
+                                solve, solver_code, two_shock_star)
+
+CODES = (EXACT, HLLC, TWO_SHOCK)
+KERNELS = {EXACT: exact_star, HLLC: hllc_star, TWO_SHOCK: two_shock_star}
+
+G53 = 5.0 / 3.0
+# (rhoL, pL, uL, rhoR, pR, uR, gamma); Leblanc's states are given as specific internal
+# energy e, converted with p = (gamma - 1) rho e.
+PROBLEMS = {
+    "sod": (1.0, 1.0, 0.0, 0.125, 0.1, 0.0, 1.4),
+    "tube1": (1.0, 1.0, 0.0, 0.5, 0.2, 0.0, 1.4),
+    "lax": (0.445, 3.528, 0.698, 0.5, 0.571, 0.0, 1.4),
+    "toro123": (1.0, 0.4, -2.0, 1.0, 0.4, 2.0, 1.4),
+    "toro3": (1.0, 1000.0, 0.0, 1.0, 0.01, 0.0, 1.4),
+    "i02_extreme": (1.0, 3000.0, 0.0, 1.0, 1e-7, 0.0, G53),
+    "leblanc": (1.0, (G53 - 1.0) * 1.0 * 0.1, 0.0, 1e-3, (G53 - 1.0) * 1e-3 * 1e-7, 0.0, G53),
+}
+# Formulation notes §3 (exact solver); v* = None means v* = 0 by symmetry.
+STAR = {
+    "sod": (0.30313, 0.92745),
+    "tube1": (0.50986, None),
+    "lax": (2.4661, 1.5287),
+    "toro123": (0.0018939, 0.0),
+    "toro3": (460.894, 19.5975),
+    "i02_extreme": (1336.86, 31.665),
+    "leblanc": (5.156e-4, 0.6218),
+}
+
+
+def f_total(p, rhoL, pL, uL, rhoR, pR, uR, gamma):
+    """Independent implementation of Toro's f(p) = f_L + f_R + du (eqs. 4.5-4.7).
+
+    Returns f and the scale |f_L| + |f_R| + |du| + p|f'| used to judge round-off.
+    """
+    def fk(rho, pk):
+        c = math.sqrt(gamma * pk / rho)
+        if p > pk:
+            a, b = 2.0 / ((gamma + 1.0) * rho), (gamma - 1.0) / (gamma + 1.0) * pk
+            val = (p - pk) * math.sqrt(a / (p + b))
+            der = math.sqrt(a / (p + b)) * (1.0 - (p - pk) / (2.0 * (b + p)))
+        else:
+            val = 2.0 * c / (gamma - 1.0) * ((p / pk) ** ((gamma - 1.0) / (2.0 * gamma)) - 1.0)
+            der = (p / pk) ** (-(gamma + 1.0) / (2.0 * gamma)) / (rho * c)
+        return val, der
+    fl, dl = fk(rhoL, pL)
+    fr, dr = fk(rhoR, pR)
+    du = uR - uL
+    return fl + fr + du, abs(fl) + abs(fr) + abs(du) + p * (dl + dr)
+
+
+def f_total_or_zero(p, *prob):
+    """f(p), also at p = 0 where the rarefaction derivative is infinite."""
+    return f_total(p, *prob)[0] if p > 0.0 else f_total(1e-300, *prob)[0]
+
+
+def extreme_cases():
+    """Grid of extreme states: p ratios 1e-12..1e12, rho ratios 1e-6..1e6, strong
+    approaching and receding flows (the latter generate vacuum)."""
+    out = []
+    for gamma in (1.4, G53):
+        for pr in 10.0 ** np.arange(-12, 13, 4):
+            for dr in 10.0 ** np.arange(-6, 7, 3):
+                for du in (-1e4, -1e2, -3.0, -0.1, 0.0, 0.1, 3.0, 1e2, 1e4):
+                    out.append((1.0, 1.0, -0.5 * du, float(dr), float(pr), 0.5 * du, gamma))
+    return out
+
+
+# --------------------------------------------------------------------------- names
+
+def test_solver_codes():
+    assert (EXACT, HLLC, TWO_SHOCK) == (0, 1, 2)
+    assert SOLVERS == {"exact": 0, "hllc": 1, "two_shock": 2}
+    for name, code in SOLVERS.items():
+        assert solver_code(name) == code
+
+
+def test_solver_code_unknown():
+    with pytest.raises(ValueError, match="'roe'.*'exact', 'hllc', 'two_shock'"):
+        solver_code("roe")
+
+
+# --------------------------------------------------------------------------- exact
+
+@pytest.mark.parametrize("name", list(STAR))
+def test_exact_star_values(name):
+    prob = PROBLEMS[name]
+    pstar, vstar = exact_star(*prob)
+    p_ref, v_ref = STAR[name]
+    assert pstar == pytest.approx(p_ref, rel=1e-4)
+    if v_ref is None:
+        assert np.isfinite(vstar) and vstar > 0.0
+    elif v_ref == 0.0:
+        assert abs(vstar) < 1e-12
+    else:
+        assert vstar == pytest.approx(v_ref, rel=1e-4)
+    f, scale = f_total(pstar, *prob)
+    assert abs(f) <= 1e-12 * scale
+
+
+def test_exact_tube1_mach():
+    # I02 tube 1: shock Mach number 1.526 (Toro eq. 4.51 with p*/pR).
+    rhoL, pL, uL, rhoR, pR, uR, gamma = PROBLEMS["tube1"]
+    pstar, _ = exact_star(rhoL, pL, uL, rhoR, pR, uR, gamma)
+    mach = math.sqrt((gamma + 1.0) / (2.0 * gamma) * pstar / pR + (gamma - 1.0) / (2.0 * gamma))
+    assert mach == pytest.approx(1.526, abs=1e-3)
+
+
+def test_exact_vacuum():
+    pstar, vstar = exact_star(1.0, 1.0, -10.0, 1.0, 1.0, 10.0, 1.4)
+    assert pstar == 0.0 and vstar == 0.0
+    pstar, vstar = exact_star(1.0, 1.0, -5.0, 2.0, 3.0, 20.0, 1.4)
+    assert pstar == 0.0 and vstar == 7.5
+
+
+def test_exact_extreme_grid():
+    """Finite, bracketing and residual-small star states for extreme inputs."""
+    nvac = 0
+    for prob in extreme_cases():
+        rhoL, pL, uL, rhoR, pR, uR, gamma = prob
+        pstar, vstar, niter = rs._exact_star_iter(*prob, rs.EXACT_TOL, rs.EXACT_MAXITER)
+        assert np.isfinite(pstar) and np.isfinite(vstar), prob
+        assert pstar >= 0.0, prob
+        assert niter >= 0, prob  # converged within the cap
+        cL, cR = math.sqrt(gamma * pL / rhoL), math.sqrt(gamma * pR / rhoR)
+        if 2.0 * (cL + cR) / (gamma - 1.0) <= uR - uL:
+            assert pstar == 0.0 and vstar == 0.5 * (uL + uR), prob
+            nvac += 1
+            continue
+        assert pstar > 0.0, prob
+        f, scale = f_total(pstar, *prob)
+        assert abs(f) <= 1e-11 * scale, prob
+        # The root is bracketed: f changes sign across p* (1e-9 relative).
+        assert f_total(pstar * (1.0 - 1e-9), *prob)[0] <= 0.0 <= f_total(pstar * (1.0 + 1e-9), *prob)[0], prob
+        # Escape-speed bounds: uR - 2cR/(g-1) <= v* <= uL + 2cL/(g-1) (f_K >= -2c_K/(g-1)).
+        slack = 1e-9 * (abs(uL) + abs(uR) + cL + cR)
+        assert uR - 2.0 * cR / (gamma - 1.0) - slack <= vstar <= uL + 2.0 * cL / (gamma - 1.0) + slack, prob
+    assert nvac > 0  # the grid does exercise vacuum generation
+
+
+def test_exact_beyond_1e12():
+    for pr in (1e-20, 1e20, 1e-30, 1e30):
+        for gamma in (1.4, G53):
+            prob = (1.0, 1.0, 0.0, 1.0, pr, 0.0, gamma)
+            pstar, vstar = exact_star(*prob)
+            assert np.isfinite(pstar) and np.isfinite(vstar) and pstar > 0.0
+            f, scale = f_total(pstar, *prob)
+            assert abs(f) <= 1e-11 * scale
+
+
+def test_exact_near_vacuum_threshold():
+    # Receding flows just short of vacuum: p* tiny but positive, no NaN.
+    gamma = 1.4
+    c = math.sqrt(gamma)
+    ucrit = 2.0 * c / (gamma - 1.0)  # vacuum iff uR - uL = 2u >= 4c/(gamma-1), i.e. u >= ucrit
+    for eps in (1e-2, 1e-4, 1e-6, 1e-8):
+        u = ucrit * (1.0 - eps)
+        pstar, vstar = exact_star(1.0, 1.0, -u, 1.0, 1.0, u, gamma)
+        assert np.isfinite(pstar) and pstar >= 0.0 and vstar == 0.0
+        assert pstar < 1.0
+
+
+def test_exact_fallback_cap():
+    # With the iteration cap at 1-2 (and an unreachable tolerance) the solver returns the
+    # bracket end with the smaller |f|: finite, >= 0, and never worse than the end a = 0.
+    for name, prob in PROBLEMS.items():
+        rhoL, pL, uL, rhoR, pR, uR, gamma = prob
+        f0 = uR - uL - 2.0 * (math.sqrt(gamma * pL / rhoL) + math.sqrt(gamma * pR / rhoR)) / (gamma - 1.0)
+        for maxiter in (1, 2):
+            p, v, niter = rs._exact_star_iter(*prob, 1e-300, maxiter)
+            assert niter == -1 or niter <= maxiter
+            assert np.isfinite(p) and np.isfinite(v) and p >= 0.0, name
+            assert abs(f_total_or_zero(p, *prob)) <= abs(f0), name
+
+
+# --------------------------------------------------------------------------- all solvers
+
+@pytest.mark.parametrize("code", CODES)
+def test_all_solvers_extreme_grid(code):
+    kern = KERNELS[code]
+    for prob in extreme_cases():
+        for pstar, vstar in (kern(*prob), solve(code, *prob)):
+            assert np.isfinite(pstar) and np.isfinite(vstar), (code, prob)
+            assert pstar >= 0.0, (code, prob)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_solve_matches_kernel(code):
+    kern = KERNELS[code]
+    for prob in PROBLEMS.values():
+        p1, v1 = solve(code, *prob)
+        p2, v2 = kern(*prob)
+        # solve may have solved the mirror problem; agreement to round-off / tolerance.
+        assert p1 == pytest.approx(p2, rel=1e-9, abs=1e-300)
+        assert v1 == pytest.approx(v2, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_mirror_symmetry_bitwise(code):
+    rng = np.random.default_rng(12345 + code)
+    n = 2000
+    rho = 10.0 ** rng.uniform(-4.0, 4.0, (n, 2))
+    p = 10.0 ** rng.uniform(-8.0, 8.0, (n, 2))
+    u = rng.normal(0.0, 3.0, (n, 2)) * np.sqrt(p / rho)
+    gam = rng.choice([1.4, G53, 1.1], n)
+    cases = [(rho[k, 0], p[k, 0], u[k, 0], rho[k, 1], p[k, 1], u[k, 1], gam[k]) for k in range(n)]
+    # exact ties in p and rho (symmetric problems and the tie-break on u)
+    cases += [(1.0, 1.0, 0.3, 1.0, 1.0, 0.7, 1.4), (1.0, 1.0, 0.3, 1.0, 1.0, -0.3, 1.4),
+              (2.0, 1.0, -1.0, 2.0, 1.0, 1.0, G53), (1.0, 1.0, -10.0, 1.0, 1.0, 10.0, 1.4)]
+    for rl, pl, ul, rr, pr, ur, g in cases:
+        a = solve(code, rl, pl, ul, rr, pr, ur, g)
+        b = solve(code, rr, pr, -ur, rl, pl, -ul, g)
+        assert a[0] == b[0], (code, rl, pl, ul, rr, pr, ur, g)
+        assert a[1] == -b[1], (code, rl, pl, ul, rr, pr, ur, g)
+
+
+# Approximate solvers against the exact star state.
+#
+# Two-shock: the rarefaction branch is replaced by the shock Hugoniot, which osculates the
+# isentrope to second order in the wave strength (Toro 2009 §9.4.2; Landau & Lifshitz
+# §86), so the error in P* is third order in ln(p*/pK) of the rarefaction. For the
+# moderate tubes below (rarefactions p*/pL >= 0.3) that means errors of order 1e-3; we
+# allow 1 % (measured <= 0.26 %, see module report). It is known to be poor for very
+# strong rarefactions (Leblanc: ~50 % low), which are not tested against exact here.
+TWO_SHOCK_TOL = {"sod": 0.01, "tube1": 0.01, "lax": 0.01, "toro3": 0.01, "i02_extreme": 0.01}
+# HLLC star state with Einfeldt-Roe wave speeds: a single intermediate state averages
+# the rarefaction fan, and the Roe speed u~ + c~ ignores shock compression (Sod: 1.15 vs
+# the true 1.75), so the star state is off by tens of per cent for tubes with a strong
+# rarefaction and a shock (measured: P* Sod -35 %, tube1 -13 %, Toro 3 -10 %, I02 -7 %,
+# Lax +2 %; v* 10-27 %). This is a ballpark check that catches formula/sign errors (which
+# give O(1) or wrong-sign results), not an accuracy claim: 50 % plus the physical
+# ordering min(pL, pR) < P* < max(pL, pR) and 0 < v* of these non-approaching tubes.
+HLLC_TOL = {"sod": 0.5, "tube1": 0.5, "lax": 0.5, "toro3": 0.5, "i02_extreme": 0.5}
+
+
+@pytest.mark.parametrize("name", list(TWO_SHOCK_TOL))
+def test_two_shock_vs_exact(name):
+    prob = PROBLEMS[name]
+    pe, ve = exact_star(*prob)
+    pt, vt = two_shock_star(*prob)
+    assert pt == pytest.approx(pe, rel=TWO_SHOCK_TOL[name])
+    assert vt == pytest.approx(ve, rel=TWO_SHOCK_TOL[name])
+
+
+@pytest.mark.parametrize("name", list(HLLC_TOL))
+def test_hllc_vs_exact(name):
+    prob = PROBLEMS[name]
+    pe, ve = exact_star(*prob)
+    ph, vh = hllc_star(*prob)
+    assert ph == pytest.approx(pe, rel=HLLC_TOL[name])
+    assert vh == pytest.approx(ve, rel=HLLC_TOL[name])
+    assert min(prob[1], prob[4]) < ph < max(prob[1], prob[4])
+    assert vh > 0.0
+
+
+def test_two_shock_is_exact_for_two_shocks():
+    # With shocks on both sides the two-shock iteration solves the exact problem.
+    for prob in [(1.0, 1.0, 1.0, 1.0, 1.0, -1.0, 1.4), (1.0, 1e-8, 1.0, 1.0, 1e-8, -1.0, 1.4),
+                 (5.99924, 460.894, 19.5975, 5.99242, 46.095, -6.19633, 1.4)]:
+        pe, ve = exact_star(*prob)
+        pt, vt = two_shock_star(*prob)
+        assert pt == pytest.approx(pe, rel=1e-8)
+        assert vt == pytest.approx(ve, rel=1e-8, abs=1e-10 * abs(prob[2]))
+
+
+def test_cold_collision():
+    # Cold collision (formulation §7): P* = 1.2 for gamma = 1.4 (strong-shock limit).
+    prob = (1.0, 1e-8, 1.0, 1.0, 1e-8, -1.0, 1.4)
+    pe, ve = exact_star(*prob)
+    assert pe == pytest.approx(1.2, rel=1e-6) and ve == 0.0
+    ph, vh = hllc_star(*prob)
+    # Einfeldt-Roe speeds +-sqrt((g-1)/2) du/2 overestimate the wall-shock speed: P* = 1.447.
+    assert ph == pytest.approx(1.2, rel=0.3)
+
+
+def test_vacuum_approximate_solvers():
+    prob = (1.0, 1.0, -10.0, 1.0, 1.0, 10.0, 1.4)
+    assert hllc_star(*prob)[0] == 0.0
+    pt, vt = two_shock_star(*prob)
+    assert 0.0 < pt <= rs.TWO_SHOCK_FLOOR * 1.0 and vt == 0.0
