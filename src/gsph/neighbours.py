@@ -164,7 +164,7 @@ def _image(d, w, h):
     return d - (w if d > h else 0.0) + (w if d < -h else 0.0)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half):
     """Count candidates ``s0:s1`` closer than their own reach."""
     c = 0
@@ -176,7 +176,7 @@ def _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half):
     return c
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half):
     """Count same-level candidates ``s0:s1`` owned by the finder."""
     c = 0
@@ -190,21 +190,50 @@ def _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half):
     return c
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
+def _fill_run(s0, s1, t, x0, x1, x2, rb, gather, sp4, sidx, wrap, half, k, kend,
+              oj, odx, orr):
+    """Write the accepted candidates of ``s0:s1`` from slot ``k`` (branch-free:
+    every candidate is written, and the slot only advances when accepted)."""
+    for s in range(s0, s1):
+        d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
+        d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
+        d2 = _image(x2 - sp4[s, 2], wrap[2], half[2])
+        r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        ra = sp4[s, 3]
+        if gather:
+            ok = r < ra
+        else:
+            ok = (r < rb) & ((ra < rb) | ((ra == rb) & (s > t)))
+        if k < kend:
+            oj[k] = sidx[s]
+            odx[k, 0] = d0
+            odx[k, 1] = d1
+            odx[k, 2] = d2
+            orr[k] = r
+        k += ok
+    return k
+
+
+@nb.njit(cache=True, inline="always")
 def _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real, sp4, sidx,
-              wrap, half, write, k, b, oi, oj, odx, orr):
+              wrap, half, write, k, kend, oj, odx, orr):
     """Test sorted candidates ``s0:s1`` against the finder at sorted slot ``t``.
 
-    Returns the updated pair counter ``k``; writes pair ``k`` if `write`.
+    Returns the updated pair counter ``k``; writes pairs if `write`.
     Same-level pairs belong to the larger reach (ties: smaller sorted slot);
     cross-level pairs are found by the smaller reach (`gather`).
     """
-    if not (write or ghost_b):
+    if not ghost_b:
+        if write:
+            return _fill_run(s0, s1, t, x0, x1, x2, rb, gather, sp4, sidx, wrap, half,
+                             k, kend, oj, odx, orr)
         if gather:
             return k + _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half)
         return k + _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half)
+    # Ghost finder: real candidates only.
     for s in range(s0, s1):
-        if ghost_b and sidx[s] >= n_real:
+        if sidx[s] >= n_real:
             continue
         d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
         d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
@@ -217,7 +246,6 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real, sp4, sidx,
             ok = (r < rb) & ((ra < rb) | ((ra == rb) & (s > t)))
         if ok:
             if write:
-                oi[k] = b
                 oj[k] = sidx[s]
                 odx[k, 0] = d0
                 odx[k, 1] = d1
@@ -228,8 +256,8 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real, sp4, sidx,
 
 
 @nb.njit(cache=True)
-def _search_one(t, write, k, sp4, sidx, slev, n_real, start, lo, wrap, half, per,
-                ncell, inv, csz, cell_base, rmax, uniform, slack, oi, oj, odx, orr):
+def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, half,
+                per, ncell, inv, csz, cell_base, rmax, uniform, slack, oj, odx, orr):
     """All pairs found by the particle in sorted slot ``t``.
 
     Returns the pair counter after the search, starting from `k`.
@@ -283,22 +311,22 @@ def _search_one(t, write, k, sp4, sidx, slev, n_real, start, lo, wrap, half, per
                     s0 = max(start[row + c0 + nx], smin)
                     if s0 < s1:
                         k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b,
-                                      n_real, sp4, sidx, wrap, half, write, k, b,
-                                      oi, oj, odx, orr)
+                                      n_real, sp4, sidx, wrap, half, write, k, kend,
+                                      oj, odx, orr)
                     c0 = 0
                 elif c1 >= nx:
                     s1 = start[row + c1 - nx + 1]
                     s0 = max(start[row], smin)
                     if s0 < s1:
                         k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b,
-                                      n_real, sp4, sidx, wrap, half, write, k, b,
-                                      oi, oj, odx, orr)
+                                      n_real, sp4, sidx, wrap, half, write, k, kend,
+                                      oj, odx, orr)
                     c1 = nx - 1
                 s1 = start[row + c1 + 1]
                 s0 = max(start[row + c0], smin)
                 if s0 < s1:
                     k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real,
-                                  sp4, sidx, wrap, half, write, k, b, oi, oj, odx, orr)
+                                  sp4, sidx, wrap, half, write, k, kend, oj, odx, orr)
     return k
 
 
@@ -312,9 +340,9 @@ def _count_pairs(sp4, sidx, slev, n_real, start, lo, wrap, half, per, ncell, inv
     dr = np.empty(0)
     counts = np.empty(n, np.int64)
     for t in nb.prange(n):
-        counts[t] = _search_one(t, False, 0, sp4, sidx, slev, n_real, start, lo, wrap,
-                                half, per, ncell, inv, csz, cell_base, rmax, uniform,
-                                slack, di, di, dx, dr)
+        counts[t] = _search_one(t, False, 0, 0, sp4, sidx, slev, n_real, start, lo,
+                                wrap, half, per, ncell, inv, csz, cell_base, rmax,
+                                uniform, slack, di, dx, dr)
     return counts
 
 
@@ -324,9 +352,12 @@ def _fill_pairs(poff, sp4, sidx, slev, n_real, start, lo, wrap, half, per, ncell
     """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``."""
     n = sp4.shape[0]
     for t in nb.prange(n):
-        _search_one(t, True, poff[t], sp4, sidx, slev, n_real, start, lo, wrap, half,
-                    per, ncell, inv, csz, cell_base, rmax, uniform, slack, oi, oj, odx,
-                    orr)
+        _search_one(t, True, poff[t], poff[t + 1], sp4, sidx, slev, n_real, start, lo,
+                    wrap, half, per, ncell, inv, csz, cell_base, rmax, uniform, slack,
+                    oj, odx, orr)
+        b = sidx[t]
+        for q in range(poff[t], poff[t + 1]):
+            oi[q] = b
 
 
 @nb.njit(cache=True)

@@ -1,0 +1,22 @@
+import numpy as np
+import pytest
+
+import gsph
+
+
+def periodic_box(n, dim=3, order=2, seed=1, amp_v=0.1, amp_p=0.2, jitter=0.1, gamma=5 / 3):
+    """A periodic unit box of n**dim particles with random velocity and pressure
+    perturbations (uniform density)."""
+    rng = np.random.default_rng(seed)
+    g = (np.arange(n) + 0.5) / n
+    pos = np.stack(np.meshgrid(*([g] * dim), indexing="ij"), -1).reshape(-1, dim)
+    pos = (pos + rng.uniform(-jitter, jitter, pos.shape) / n) % 1.0
+    vel = rng.normal(0.0, amp_v, pos.shape)
+    p = 1.0 + amp_p * rng.uniform(-1, 1, len(pos))
+    parts = gsph.Particles(pos=pos, vel=vel, mass=1.0 / len(pos), u=p / (gamma - 1.0))
+    return gsph.Scene(parts, gsph.Box([0.0] * dim, [1.0] * dim, periodic=True), gamma=gamma)
+
+
+@pytest.fixture
+def box_scene():
+    return periodic_box

@@ -1,0 +1,52 @@
+"""Momentum and total energy are conserved to round-off (I02 eq. CoE, formulation §5)."""
+import numpy as np
+import pytest
+
+import gsph
+from conftest import periodic_box
+
+
+@pytest.mark.parametrize("order,interpolation,riemann", [
+    (1, "linear", "exact"), (2, "cubic", "exact"), (2, "none", "hllc"),
+    (2, "linear", "two_shock")])
+def test_periodic_3d_box_conserves_energy_and_momentum(order, interpolation, riemann):
+    scene = periodic_box(10, dim=3)
+    sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order,
+                                                          interpolation=interpolation,
+                                                          riemann=riemann))
+    sim.run(10.0, max_steps=50, progress=False)
+    assert sim.step_count == 50
+    d = sim.diagnostics()
+    e = d["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1.0)) < 1e-12
+    mom = d["momentum"].values
+    scale = float(np.sum(scene.particles.mass * np.linalg.norm(scene.particles.vel, axis=1)))
+    assert np.max(np.abs(mom - mom[0])) < 1e-12 * scale
+    assert np.ptp(d["mass"].values) == 0.0
+    # the flow really evolved: kinetic energy changed by far more than round-off
+    assert abs(d["E_kin"].values[-1] / d["E_kin"].values[0] - 1.0) > 1e-3
+
+
+def test_energy_conserved_in_2d_with_walls():
+    """Mirror walls push (x momentum changes) but do no work.
+
+    A particle and its own mirror image meet with v* = 0; the pair (i, ghost of j) and its
+    mirror (j, ghost of i) exchange (m_j - m_i) P* v*.G_ij in total, zero for equal masses.
+    """
+    rng = np.random.default_rng(3)
+    n = 16
+    g = (np.arange(n) + 0.5) / n
+    pos = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    vel = rng.normal(0, 0.1, pos.shape)
+    parts = gsph.Particles(pos=pos, vel=vel, mass=1.0 / n**2, u=1.5 + 0.2 * rng.random(n * n))
+    box = gsph.Box([0, 0], [1, 1], walls=[True, False], periodic=[False, True])
+    sim = gsph.Simulation(gsph.Scene(parts, box, gamma=5 / 3))
+    sim.run(10.0, max_steps=40, progress=False)
+    d = sim.diagnostics()
+    e = d["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1.0)) < 1e-12
+    py = d["momentum"].values[:, 1]
+    assert np.max(np.abs(py - py[0])) < 1e-13
+    px = d["momentum"].values[:, 0]
+    assert np.ptp(px) > 1e-6  # the walls do push
+    assert np.all(sim.pos[:, 0] >= 0.0) and np.all(sim.pos[:, 0] <= 1.0)
