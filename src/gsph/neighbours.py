@@ -164,7 +164,7 @@ def _image(d, w, h):
     return d - (w if d > h else 0.0) + (w if d < -h else 0.0)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half):
     """Count candidates ``s0:s1`` closer than their own reach."""
     c = 0
@@ -176,7 +176,7 @@ def _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half):
     return c
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half):
     """Count same-level candidates ``s0:s1`` owned by the finder."""
     c = 0
@@ -190,7 +190,7 @@ def _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half):
     return c
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _fill_run(s0, s1, t, x0, x1, x2, rb, gather, sp4, sidx, wrap, half, k, kend,
               oj, odx, orr):
     """Write the accepted candidates of ``s0:s1`` from slot ``k`` (branch-free:
@@ -331,64 +331,132 @@ def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, hal
 
 
 @nb.njit(cache=True, parallel=True)
-def _count_pairs(sp4, sidx, slev, n_real, start, lo, wrap, half, per, ncell, inv,
-                 csz, cell_base, rmax, uniform, slack):
-    """Number of pairs found by each sorted slot (count pass)."""
+def _count_pairs(blocks, bsize, sp4, sidx, slev, n_real, start, lo, wrap, half, per,
+                 ncell, inv, csz, cell_base, rmax, uniform, slack):
+    """Number of pairs found by each sorted slot (count pass).
+
+    Slots are processed in blocks of `bsize`, visited in the scattered order
+    `blocks` so that the static thread partition stays load-balanced.
+    """
     n = sp4.shape[0]
     di = np.empty(0, np.int64)
     dx = np.empty((0, 3))
     dr = np.empty(0)
     counts = np.empty(n, np.int64)
-    for t in nb.prange(n):
-        counts[t] = _search_one(t, False, 0, 0, sp4, sidx, slev, n_real, start, lo,
-                                wrap, half, per, ncell, inv, csz, cell_base, rmax,
-                                uniform, slack, di, dx, dr)
+    for q in nb.prange(blocks.shape[0]):
+        t0 = blocks[q] * bsize
+        for t in range(t0, min(t0 + bsize, n)):
+            counts[t] = _search_one(t, False, 0, 0, sp4, sidx, slev, n_real, start, lo,
+                                    wrap, half, per, ncell, inv, csz, cell_base, rmax,
+                                    uniform, slack, di, dx, dr)
     return counts
 
 
 @nb.njit(cache=True, parallel=True)
-def _fill_pairs(poff, sp4, sidx, slev, n_real, start, lo, wrap, half, per, ncell, inv,
-                csz, cell_base, rmax, uniform, slack, oi, oj, odx, orr):
+def _fill_pairs(blocks, bsize, poff, sp4, sidx, slev, n_real, start, lo, wrap, half,
+                per, ncell, inv, csz, cell_base, rmax, uniform, slack, oi, oj, odx,
+                orr):
     """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``."""
     n = sp4.shape[0]
+    for q in nb.prange(blocks.shape[0]):
+        t0 = blocks[q] * bsize
+        for t in range(t0, min(t0 + bsize, n)):
+            _search_one(t, True, poff[t], poff[t + 1], sp4, sidx, slev, n_real, start,
+                        lo, wrap, half, per, ncell, inv, csz, cell_base, rmax, uniform,
+                        slack, oj, odx, orr)
+            b = sidx[t]
+            for k in range(poff[t], poff[t + 1]):
+                oi[k] = b
+
+
+@nb.njit(cache=True, parallel=True)
+def _build_csr(oi, oj, poff, sidx, nchunk, rows_per, nbuck, pair, other, sign):
+    """Per-particle CSR rows, each sorted by pair index.
+
+    Row ``x`` holds the pairs with ``j == x`` found before its own block,
+    then its own block (``i == x``, contiguous in pair order), then the
+    remaining ``j == x`` pairs.  The ``j`` entries are first partitioned by
+    row bucket (stable, in pair order), then each bucket of rows is filled
+    by one thread, so the result does not depend on the thread count.
+    """
+    n = sidx.shape[0]
+    npair = oi.shape[0]
+    csize = (npair + nchunk - 1) // nchunk
+    # A: per-chunk bucket histogram.
+    hist = np.zeros((nchunk, nbuck), np.int64)
+    for c in nb.prange(nchunk):
+        for p in range(c * csize, min((c + 1) * csize, npair)):
+            hist[c, oj[p] // rows_per] += 1
+    # B: staging offsets, bucket-major then chunk (keeps pair order).
+    bstart = np.zeros(nbuck + 1, np.int64)
+    acc = 0
+    for k in range(nbuck):
+        bstart[k] = acc
+        for c in range(nchunk):
+            h = hist[c, k]
+            hist[c, k] = acc
+            acc += h
+    bstart[nbuck] = acc
+    # C: stage the j-side entries by bucket.
+    st_p = np.empty(npair, np.int64)
+    st_x = np.empty(npair, np.int64)
+    st_o = np.empty(npair, np.int64)
+    for c in nb.prange(nchunk):
+        for p in range(c * csize, min((c + 1) * csize, npair)):
+            x = oj[p]
+            k = x // rows_per
+            q = hist[c, k]
+            hist[c, k] = q + 1
+            st_p[q] = p
+            st_x[q] = x
+            st_o[q] = oi[p]
+    # D: per-row j-degree and the number of j entries before the own block.
+    slot_of = np.empty(n, np.int64)
     for t in nb.prange(n):
-        _search_one(t, True, poff[t], poff[t + 1], sp4, sidx, slev, n_real, start, lo,
-                    wrap, half, per, ncell, inv, csz, cell_base, rmax, uniform, slack,
-                    oj, odx, orr)
-        b = sidx[t]
-        for q in range(poff[t], poff[t + 1]):
-            oi[q] = b
-
-
-@nb.njit(cache=True)
-def _csr_offsets(oi, oj, n):
-    """CSR row offsets (pair degree of every particle)."""
-    offsets = np.zeros(n + 1, np.int64)
-    for p in range(oi.shape[0]):
-        offsets[oi[p] + 1] += 1
-        offsets[oj[p] + 1] += 1
-    for a in range(n):
-        offsets[a + 1] += offsets[a]
+        slot_of[sidx[t]] = t
+    degj = np.zeros(n, np.int64)
+    before = np.zeros(n, np.int64)
+    for k in nb.prange(nbuck):
+        for q in range(bstart[k], bstart[k + 1]):
+            x = st_x[q]
+            degj[x] += 1
+            if st_p[q] < poff[slot_of[x]]:
+                before[x] += 1
+    offsets = np.empty(n + 1, np.int64)
+    offsets[0] = 0
+    for x in range(n):
+        t = slot_of[x]
+        offsets[x + 1] = offsets[x] + degj[x] + poff[t + 1] - poff[t]
+    # E: own blocks (sign +1), contiguous.
+    for t in nb.prange(n):
+        x = sidx[t]
+        q = offsets[x] + before[x]
+        for p in range(poff[t], poff[t + 1]):
+            pair[q] = p
+            other[q] = oj[p]
+            sign[q] = 1.0
+            q += 1
+    # F: j-side entries (sign -1), one bucket of rows per thread.
+    for k in nb.prange(nbuck):
+        for q in range(bstart[k], bstart[k + 1]):
+            x = st_x[q]
+            r = degj[x] - 1 if False else 0
+            r = offsets[x] + (before[x] - 0)
+            # cursor kept in `before`-relative form below
+        for x in range(k * rows_per, min((k + 1) * rows_per, n)):
+            degj[x] = 0
+        for q in range(bstart[k], bstart[k + 1]):
+            x = st_x[q]
+            r = degj[x]
+            degj[x] = r + 1
+            t = slot_of[x]
+            w = offsets[x] + r
+            if r >= before[x]:
+                w += poff[t + 1] - poff[t]
+            pair[w] = st_p[q]
+            other[w] = st_o[q]
+            sign[w] = -1.0
     return offsets
-
-
-@nb.njit(cache=True)
-def _csr_fill(oi, oj, offsets, pair, other, sign):
-    """Fill CSR rows in pair order, so each row is sorted by pair index."""
-    cursor = offsets[:-1].copy()
-    for p in range(oi.shape[0]):
-        a = oi[p]
-        b = oj[p]
-        q = cursor[a]
-        pair[q] = p
-        other[q] = b
-        sign[q] = 1.0
-        cursor[a] = q + 1
-        q = cursor[b]
-        pair[q] = p
-        other[q] = a
-        sign[q] = -1.0
-        cursor[b] = q + 1
 
 
 # --------------------------------------------------------------------------
@@ -471,6 +539,14 @@ def _validate(pos, reach, dim, lo, hi, periodic, n_real):
             or not 0 <= n_real <= n:
         raise ValueError(f"n_real must be an integer in [0, {n}], got {n_real!r}")
     return pos, reach, dim, lo, hi, per, int(n_real)
+
+
+def _scattered_blocks(nblk):
+    """A fixed permutation of ``range(nblk)`` spreading neighbours apart."""
+    step = max(1, int(round(0.6180339887 * nblk)))
+    while math.gcd(step, nblk) != 1:
+        step += 1
+    return (np.arange(nblk, dtype=np.int64) * step) % nblk
 
 
 def _level_grids(reach, dim, boxl):
@@ -573,7 +649,9 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     wrap = np.where(per_arr, boxl, 0.0)  # image shift, zero in open dims
     grid = (start, lo3, wrap, half, per_arr, ncell, inv, csz, cell_base, rmax, uniform,
             slack)
-    counts = _count_pairs(sp4, order, slev, n_real, *grid)
+    bsize = 64
+    blocks = _scattered_blocks((n + bsize - 1) // bsize)
+    counts = _count_pairs(blocks, bsize, sp4, order, slev, n_real, *grid)
     poff = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=poff[1:])
     npair = int(poff[-1])
@@ -582,10 +660,13 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     oj = np.empty(npair, np.int64)
     odx = np.empty((npair, 3))
     orr = np.empty(npair)
-    _fill_pairs(poff, sp4, order, slev, n_real, *grid, oi, oj, odx, orr)
-    offsets = _csr_offsets(oi, oj, n)
+    _fill_pairs(blocks, bsize, poff, sp4, order, slev, n_real, *grid, oi, oj, odx, orr)
     pair = np.empty(2 * npair, np.int64)
     other = np.empty(2 * npair, np.int64)
     sign = np.empty(2 * npair)
-    _csr_fill(oi, oj, offsets, pair, other, sign)
+    nchunk = max(1, min(256, npair // 32768))
+    nbuck = max(1, min(n, max(64, npair // 16384)))
+    rows_per = (n + nbuck - 1) // nbuck
+    nbuck = (n + rows_per - 1) // rows_per
+    offsets = _build_csr(oi, oj, poff, order, nchunk, rows_per, nbuck, pair, other, sign)
     return PairList(oi, oj, odx, orr, offsets, pair, other, sign)

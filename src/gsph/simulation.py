@@ -165,7 +165,8 @@ class Simulation:
                            lo=self.box.lo, hi=self.box.hi, periodic=self.box.periodic,
                            n_real=n)
         q_max = self.hydro.kernel.q_max
-        rho, rho_star = density_sums(n, pairs.offsets, pairs.pair, pairs.other, pairs.r,
+        work = 2 * pairs.n_pairs
+        rho, rho_star = density_sums(work, n, pairs.offsets, pairs.pair, pairs.other, pairs.r,
                                      f.mass, f.h, self.hydro.c_smooth, self.dim, self._norm,
                                      q_max)
         f.rho[:n] = rho
@@ -176,7 +177,7 @@ class Simulation:
         if not gradients:
             return f
         f.v_sig = np.empty(n)
-        gradients_and_signal_speed(n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
+        gradients_and_signal_speed(work, n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
                                    pairs.dx, pairs.r, f.mass, f.h, f.rho, f.p, f.c, f.vel,
                                    self.dim, self._norm, q_max, self.hydro.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
@@ -200,7 +201,7 @@ class Simulation:
             dt = self.timestep()
         n = f.n_real
         acc, work = self.hydro.accelerations(f.pairs, f, dt, n)
-        time_centred_update(self.pos, self.vel, self.u, acc, work, dt)
+        time_centred_update(n, self.pos, self.vel, self.u, acc, work, dt)
         self.h = f.h_next
         self._fields = None
         self.time += dt

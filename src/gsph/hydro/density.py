@@ -10,16 +10,16 @@ start-up.
 """
 import math
 
-import numba
 import numpy as np
 from numba import prange
 
+from .._jit import hot_loop
 from ..kernels import gaussian_wd
 
 __all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
 
 
-@numba.njit(cache=True, parallel=True)
+@hot_loop
 def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max):
     """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
     density rho*_i = sum_j m_j W(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
@@ -50,7 +50,7 @@ def smoothing_length(mass, rho_star, dim, eta):
     return eta * (mass / rho_star) ** (1.0 / dim)
 
 
-@numba.njit(cache=True, parallel=True)
+@hot_loop
 def gradients_and_signal_speed(n_rows, offsets, pair, other, sign, dx, r, mass, h, rho, p, c,
                                vel, dim, norm, q_max, with_gradients,
                                grad_rho, grad_p, grad_v, v_sig):

@@ -24,6 +24,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from .._jit import hot_loop
 from ..kernels import Gaussian
 from .riemann import solve, solver_code
 
@@ -60,7 +61,7 @@ def _v2_moments(a, b, c, d, h2):
     return v2, sv2
 
 
-@numba.njit(cache=True, parallel=True)
+@hot_loop
 def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, gamma,
                 order, interp, solver, limiter, c_shock, dim, norm, q_max, g_out, w_out):
     """For every pair: V2_ij, the Riemann states, (P*, v*); writes P* G_ij and P* v* e.G_ij.
@@ -186,7 +187,7 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
         w_out[k] = vstar * f * rr
 
 
-@numba.njit(cache=True, parallel=True)
+@hot_loop
 def gather_pair_terms(n_rows, offsets, pair, other, sign, mass, g, w, acc, work):
     """acc_i = -sum_j m_j P* G_ij and work_i = sum_j m_j P* v*_ij . G_ij (I02 eq. 67-68)."""
     for i in prange(n_rows):
@@ -207,7 +208,7 @@ def gather_pair_terms(n_rows, offsets, pair, other, sign, mass, g, w, acc, work)
         work[i] = aw
 
 
-@numba.njit(cache=True, parallel=True)
+@hot_loop
 def time_centred_update(pos, vel, u, acc, work, dt):
     """dv = a dt, v* = v + dv/2, du = -dt W - v*.dv, x += v* dt (I02 §3.5, eq. CoE)."""
     for i in prange(pos.shape[0]):
@@ -303,13 +304,13 @@ class Godunov:
         npair = pairs.i.shape[0]
         g = np.empty((npair, 3))
         w = np.empty(npair)
-        pair_fluxes(pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, state.c,
+        pair_fluxes(npair, pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, state.c,
                     state.vel, state.h, state.grad_rho, state.grad_p, state.grad_v, dt,
                     state.gamma, self.order, INTERPOLATIONS[self.interpolation], self.solver,
                     LIMITERS[self.limiter], self.c_shock, state.dim, state.norm, self.kernel.q_max, g, w)
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
-        gather_pair_terms(n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
+        gather_pair_terms(2 * npair, n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
                           state.mass, g, w, acc, work)
         return acc, work
 

@@ -33,7 +33,7 @@ TWO_SHOCK = 2
 SOLVERS = {"exact": EXACT, "hllc": HLLC, "two_shock": TWO_SHOCK}
 
 # Exact solver controls: relative tolerance on p and iteration cap.
-EXACT_TOL = 1e-12
+EXACT_TOL = 1e-8
 EXACT_MAXITER = 200
 # Two-shock solver controls.
 TWO_SHOCK_TOL = 1e-10
@@ -156,36 +156,43 @@ def _exact_star_iter(rhoL, pL, uL, rhoR, pR, uR, gamma, tol, maxiter):
     # (infinite) until a trial pressure with f > 0 is met.
     a = 0.0
     fa = f0
+    va = 0.5 * (uL + uR)
     b = math.inf
     fb = math.inf
+    vb = va
     p = _exact_guess(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma)
     if not (p > 0.0 and p < 1e300):
         p = min(pL, pR)
-    niter = -1
-    # Safeguarded Newton on f(p) in the variable ln p (f is increasing in ln p and, away
-    # from the branch switch at p = p_K, convex, so the steps are well behaved across
-    # decades); a step that leaves the bracket is replaced by bisection, or by doubling
-    # while no upper end is known.
+    # Safeguarded Newton in the variable ln p (f is increasing in ln p and, away from the
+    # branch switch at p = p_K, convex, so the steps are well behaved across decades);
+    # a step that leaves the bracket is replaced by bisection, or by doubling while no
+    # upper end is known. Once the step is below ``tol`` the Newton update is taken and
+    # v* is corrected to first order in that step (its error is second order, ~tol^2).
     for it in range(maxiter):
         fl, dl = _wave_function(p, rhoL, pL, cL, gamma)
         fr, dr = _wave_function(p, rhoR, pR, cR, gamma)
         fp = fl + fr + du
+        v = 0.5 * (uL + uR) + 0.5 * (fr - fl)
         if fp == 0.0:
-            niter = it + 1
-            break
+            return p, v, it + 1
         if fp < 0.0:
             if p > a:
                 a = p
                 fa = fp
+                va = v
         elif p < b:
             b = p
             fb = fp
+            vb = v
         dx = fp / (dl + dr)
-        pn = p * math.exp(-dx) if dx > -700.0 else math.inf
-        if pn < math.inf and abs(pn - p) <= tol * 0.5 * (pn + p):
-            p = pn
-            niter = it + 1
-            break
+        if abs(dx) < 0.1:
+            pn = p * (1.0 - dx)  # Newton in p, same step to first order
+        elif dx > -700.0:
+            pn = p * math.exp(-dx)
+        else:
+            pn = math.inf
+        if abs(dx) <= tol and pn > 0.0:
+            return pn, v - 0.5 * (dr - dl) * dx, it + 1
         if not (pn > a and pn < b):
             if b == math.inf:
                 pn = 2.0 * max(p, a)
@@ -193,18 +200,13 @@ def _exact_star_iter(rhoL, pL, uL, rhoR, pR, uR, gamma, tol, maxiter):
                 pn = math.sqrt(a) * math.sqrt(b)
             else:
                 pn = 0.5 * (a + b)
-        if abs(pn - p) <= tol * 0.5 * (pn + p):
-            p = pn
-            niter = it + 1
-            break
+            if b < math.inf and b - a <= tol * b:
+                break
         p = pn
-    if niter < 0:
-        # Not converged: best bracketed value (the end with the smaller |f|).
-        p = a if abs(fa) < abs(fb) else b
-
-    fl, _ = _wave_function(p, rhoL, pL, cL, gamma)
-    fr, _ = _wave_function(p, rhoR, pR, cR, gamma)
-    return p, 0.5 * (uL + uR) + 0.5 * (fr - fl), niter
+    # Not converged: best bracketed value (the end with the smaller |f|).
+    if abs(fa) < abs(fb):
+        return a, va, -1
+    return b, vb, -1
 
 
 @numba.njit(cache=True)
