@@ -30,8 +30,9 @@ def test_periodic_3d_box_conserves_energy_and_momentum(order, interpolation, rie
 def test_energy_conserved_in_2d_with_walls():
     """Mirror walls push (x momentum changes) but do no work.
 
-    A particle and its own mirror image meet with v* = 0; the pair (i, ghost of j) and its
-    mirror (j, ghost of i) exchange (m_j - m_i) P* v*.G_ij in total, zero for equal masses.
+    A particle and its own mirror image meet with v* = 0; the pair (i, ghost of j) changes
+    the energy of i by -dt m_i m_j P* v*.G and its mirror (j, ghost of i) that of j by the
+    opposite amount, so the walls conserve energy for any masses.
     """
     rng = np.random.default_rng(3)
     n = 16

@@ -16,7 +16,11 @@ PARALLEL_MIN_WORK = 20000
 
 
 class HotLoop:
-    """A serial and a parallel compilation of one kernel; call ``kernel(work, *args)``."""
+    """A serial and a parallel compilation of one kernel.
+
+    Called as ``kernel(work, *args)``: ``work`` (the number of loop items, e.g. pairs)
+    picks the version, ``args`` are the kernel's own arguments.
+    """
 
     def __init__(self, func):
         self.py_func = func

@@ -8,8 +8,8 @@ from .hydro import Godunov
 
 SCHEMES = {
     "gsph1": dict(order=1, interpolation="linear"),
-    "gsph2": dict(order=2, interpolation="linear"),
-    "gsph2-cubic": dict(order=2, interpolation="cubic"),
+    "gsph2": dict(order=2, interpolation="cubic"),
+    "gsph2-linear": dict(order=2, interpolation="linear"),
 }
 PROBLEMS = {"sod": problems.sod}
 

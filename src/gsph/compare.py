@@ -5,7 +5,17 @@ __all__ = ["exact_profiles", "l1_errors", "binned_profile"]
 
 
 def exact_profiles(scene, x, t):
-    """Exact rho, v, p, u at positions ``x`` and time ``t`` for a scene with a reference."""
+    """Exact rho, v, p, u at positions ``x`` and time ``t`` for a scene with a reference.
+
+    Parameters
+    ----------
+    scene : gsph.Scene
+        A scene whose ``reference`` describes its exact solution (shock tubes).
+    x : array_like
+        Positions along the tube axis.
+    t : float
+        Time (code units).
+    """
     ref = scene.reference
     if not ref or ref.get("kind") != "riemann":
         raise ValueError(f"scene {scene.name!r} has no exact solution to compare with")
@@ -16,9 +26,21 @@ def exact_profiles(scene, x, t):
 
 
 def l1_errors(ds, scene, x_range=None):
-    """Mean |f - f_exact| over particles with ``x_range[0] < x < x_range[1]``.
+    """Mean absolute error ``|f - f_exact|`` of a snapshot against the exact solution.
 
-    Returns a dict with keys rho, v, p, u (v is the x component).
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A snapshot (:meth:`gsph.Simulation.snapshot` or :func:`gsph.io.read`).
+    scene : gsph.Scene
+        The scene that was run; it needs an exact solution (``scene.reference``).
+    x_range : (float, float), optional
+        Only particles with ``x_range[0] < x < x_range[1]`` count (default: all).
+
+    Returns
+    -------
+    dict
+        Keys ``"rho"``, ``"v"`` (x component), ``"p"`` and ``"u"``.
     """
     x = ds["x"].values[:, 0]
     sel = np.ones(len(x), bool) if x_range is None else (x > x_range[0]) & (x < x_range[1])
@@ -29,7 +51,22 @@ def l1_errors(ds, scene, x_range=None):
 
 
 def binned_profile(ds, field, edges):
-    """Mean of ``field`` in bins of x (for 2D/3D slabs): (centres, means)."""
+    """Mean of ``field`` in bins of x (for 2D/3D slabs).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A snapshot.
+    field : str
+        Variable name; for vectors the x component is used.
+    edges : ndarray
+        Bin edges along x.
+
+    Returns
+    -------
+    centres, means : ndarray
+        Bin centres and the mean in each bin (NaN for empty bins).
+    """
     x = ds["x"].values[:, 0]
     vals = ds[field].values
     vals = vals[:, 0] if vals.ndim == 2 else vals

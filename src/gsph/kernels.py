@@ -53,8 +53,9 @@ class Gaussian:
     Parameters
     ----------
     q_max : float
-        Truncation radius in units of h (default 3). The kernel is renormalised so that
-        its integral stays one; see the module docstring for the discarded weight.
+        Truncation radius in units of h (default 3, at least 2). The kernel is
+        renormalised so that its integral stays one; see the module docstring for the
+        discarded weight.
 
     Examples
     --------

@@ -12,8 +12,8 @@ def _as_array(name, value):
     if value is None:
         return None
     if hasattr(value, "unit") or hasattr(value, "units"):
-        raise TypeError(f"{name}: values with units need a gsph.UnitSystem to convert them; "
-                        "pass plain numbers in code units")
+        raise TypeError(f"{name}: this version takes plain numbers in code units; "
+                        "strip the units first (e.g. quantity.to_value(unit))")
     arr = np.array(value, dtype=float)
     if arr.size and not np.all(np.isfinite(arr)):
         flat = ~np.isfinite(arr.reshape(len(arr), -1)).all(axis=1) if arr.ndim else [0]

@@ -22,7 +22,7 @@ class Scene:
         Short problem name (for outputs and plots).
     reference : dict, optional
         How to compute the exact solution, e.g. ``{"kind": "riemann", "left": {...},
-        "right": {...}, "x_interface": 0.0}`` for shock tubes.
+        "right": {...}, "x_interface": 0.0, "gamma": 1.4}`` for shock tubes.
     t_end : float, optional
         The problem's customary end time.
 

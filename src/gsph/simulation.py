@@ -16,7 +16,8 @@ _SQRT2 = math.sqrt(2.0)
 
 
 class SimulationError(RuntimeError):
-    """The state became unphysical (NaN, non-positive density or energy)."""
+    """The state became unphysical (non-finite position, velocity or energy, or u <= 0), or
+    the smoothing lengths did not converge at start-up."""
 
 
 class _Fields:
@@ -63,7 +64,17 @@ class Simulation:
     scene : gsph.Scene
         Initial state, box and equation of state.
     hydro : gsph.hydro.Godunov, optional
-        Hydrodynamics scheme (default ``Godunov()``: order 2, linear, exact solver).
+        Hydrodynamics scheme (default ``Godunov()``: order 2, cubic interpolation, exact
+        solver, "monotone" limiter).
+
+    Attributes
+    ----------
+    time, step_count : float, int
+        Current time (code units) and number of steps taken.
+    pos, vel, mass, u, h, ids : ndarray
+        Particle state (code units; ``pos`` and ``vel`` are (N, 3)).
+    plan : list of str
+        The ordered steps this scene needs.
 
     Examples
     --------
@@ -188,7 +199,8 @@ class Simulation:
         return f
 
     def timestep(self):
-        """dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i (I02 §4) at the current state."""
+        """dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i at the current state: the step of I02 §4
+        with the pairwise signal speed in place of the sound speed."""
         f = self._prepare()
         n = f.n_real
         dx = (self.mass / f.rho[:n]) ** (1.0 / self.dim)
@@ -312,6 +324,9 @@ class Simulation:
              "h": ("particle", self.h.copy())},
             coords={"particle_id": ("particle", self.ids.copy()), "xyz": ["x", "y", "z"]},
             attrs={"time": self.time, "step": self.step_count, "dim": self.dim,
+                   "box_lo": self.box.lo[:self.dim].tolist(),
+                   "box_hi": self.box.hi[:self.dim].tolist(),
+                   "box_size": float(np.max(self.box.length[:self.dim])),
                    "gamma": self.gamma, "scene": self.scene.name,
                    "kernel": repr(self.hydro.kernel), "scheme": repr(self.hydro),
                    "gsph_version": __version__, "units": "dimensionless code units"})

@@ -1,7 +1,7 @@
 """Godunov SPH pair forces (Inutsuka 2002, JCP 179, 238).
 
 Every pair (i, j) exchanges momentum and energy through the solution (P*, v*) of a 1D
-Riemann problem along e_ij = (x_i - x_j)/|x_i - x_j|.  With variable h the pair vector is
+Riemann problem along the pair axis ``e_ij = (x_i - x_j) / r_ij``.  With variable h the pair vector is
 (I02 eqs. 67-68, "EoM7/EoE7")
 
     G_ij = V2_ij(h_i) grad_i W(x_i - x_j, sqrt2 h_i) + V2_ij(h_j) grad_i W(x_i - x_j, sqrt2 h_j),
@@ -228,11 +228,12 @@ class Godunov:
     Parameters
     ----------
     order : {1, 2}
-        1: first-order Riemann states (the particle values); 2: MUSCL-type states with
-        half-step characteristic tracing (I02 §3.2), I02 monotonicity constraint and a
-        first-order fallback that keeps every state positive.
+        1: first-order Riemann states (the particle values); 2 (default): MUSCL-type
+        states with half-step characteristic tracing (I02 §3.2), a slope limiter (see
+        ``limiter``) and a first-order fallback that keeps every state positive.
     interpolation : {"none", "linear", "cubic"}
-        Interpolation of V = 1/rho along the pair axis for V2_ij (I02 eqs. 51-64).
+        Interpolation of V = 1/rho along the pair axis for V2_ij (I02 eqs. 51-64);
+        default "cubic".
     riemann : {"exact", "hllc", "two_shock"}
         Riemann solver (see :mod:`gsph.hydro.riemann`).
     limiter : {"monotone", "i02", "van_leer"}
@@ -241,11 +242,13 @@ class Godunov:
         the density and pressure slopes too; "van_leer": the monotonised-central limiter
         in the form of Iwasaki & Inutsuka (2011). All three keep the I02 shock switch.
     cfl : float
-        Courant factor of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i (I02 §4).
+        Courant factor (default 0.5) of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i: the
+        I02 §4 step with the sound speed replaced by a pairwise signal speed
+        (:func:`gsph.hydro.density.gradients_and_signal_speed`).
     c_shock : float
-        Shock-detector constant of the monotonicity constraint (I02: about 3).
+        Shock-detector constant of the monotonicity constraint (default 3, as in I02).
     eta : float
-        h_i = eta (m_i / rho*_i)^(1/d) (I02 §4).
+        h_i = eta (m_i / rho*_i)^(1/d) (I02 §4); default 1.
     c_smooth : float
         rho*_i is summed with kernel width c_smooth h_i (I02: 1-2). At most sqrt2 (the
         default), so the neighbour list of the sqrt2 h force kernel covers it.

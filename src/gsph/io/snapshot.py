@@ -49,7 +49,7 @@ def write(ds, path):
             hdr.attrs["Redshift"] = 0.0
             hdr.attrs["Scale-factor"] = 1.0
             hdr.attrs["Dimension"] = int(ds.attrs["dim"])
-            hdr.attrs["BoxSize"] = float(ds.attrs.get("box_size", 1.0))
+            hdr.attrs["BoxSize"] = float(ds.attrs["box_size"])
             units = f.create_group("Units")
             for key in ("Unit length in cgs (U_L)", "Unit mass in cgs (U_M)",
                         "Unit time in cgs (U_t)", "Unit current in cgs (U_I)",
