@@ -20,7 +20,8 @@ def test_periodic_3d_box_conserves_energy_and_momentum(order, interpolation, rie
     e = d["E_tot"].values
     assert np.max(np.abs(e / e[0] - 1.0)) < 1e-12
     mom = d["momentum"].values
-    scale = float(np.sum(scene.particles.mass * np.linalg.norm(scene.particles.vel, axis=1)))
+    a = scene.particles.arrays
+    scale = float(np.sum(a.mass * np.linalg.norm(a.vel, axis=1)))
     assert np.max(np.abs(mom - mom[0])) < 1e-12 * scale
     assert np.ptp(d["mass"].values) == 0.0
     # the flow really evolved: kinetic energy changed by far more than round-off

@@ -22,9 +22,9 @@ def sod_runs():
 
 def test_sod_setup_matches_issue():
     scene = gsph.problems.sod(n=640)
-    x = scene.particles.pos[:, 0]
+    x = scene.particles.arrays.pos[:, 0]
     assert np.sum(x < 0) == 640 and np.sum(x > 0) == 80
-    assert np.ptp(scene.particles.mass) < 1e-15
+    assert np.ptp(scene.particles.arrays.mass) < 1e-15
 
 
 def test_sod_l1_density_beats_pysph(sod_runs):

@@ -6,6 +6,7 @@ from .boundaries import Box
 from .particles import Particles
 from .scene import Scene
 from .simulation import Simulation, SimulationError
+from .units import UnitSystem
 
-__all__ = ["Box", "Particles", "Scene", "Simulation", "SimulationError", "analytic", "hydro",
+__all__ = ["Box", "Particles", "Scene", "Simulation", "SimulationError", "UnitSystem", "analytic", "hydro",
            "io", "kernels", "problems", "__version__"]

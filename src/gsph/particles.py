@@ -1,53 +1,66 @@
 """Particles: a structure-of-arrays container of float64 fields in code units."""
+from types import SimpleNamespace
+
 import numpy as np
 
+from .units import UnitSystem
+
 __all__ = ["Particles"]
+
+_KINDS = {"pos": "length", "vel": "velocity", "mass": "mass", "u": "specific_energy",
+          "h": "length"}
 
 
 def _first_bad(mask):
     return int(np.flatnonzero(mask)[0])
 
 
-def _as_array(name, value):
-    if value is None:
-        return None
-    if hasattr(value, "unit") or hasattr(value, "units"):
-        raise TypeError(f"{name}: this version takes plain numbers in code units; "
-                        "strip the units first (e.g. quantity.to_value(unit))")
-    arr = np.array(value, dtype=float)
-    if arr.size and not np.all(np.isfinite(arr)):
-        flat = ~np.isfinite(arr.reshape(len(arr), -1)).all(axis=1) if arr.ndim else [0]
-        raise ValueError(f"{name} contains NaN or inf (first bad index {_first_bad(flat)})")
-    return arr
-
-
 class Particles:
-    """Gas particles in code units.
+    """Gas particles: positions, velocities, masses, specific internal energies, ids.
+
+    Inputs are astropy Quantities or unyt arrays in any compatible units; they are
+    converted once to float64 code units of ``units``. Bare numbers are accepted only in
+    the dimensionless unit system (the default). Attribute access (``pos``, ``vel``,
+    ``mass``, ``u``, ``h``) returns astropy Quantities; ``arrays`` holds the code-unit
+    float64 arrays the solver uses.
 
     Parameters
     ----------
-    pos : array_like, shape (N,) or (N, d)
+    pos : array_like or Quantity, shape (N,) or (N, d)
         Positions; d (1, 2 or 3) sets the dimension of the problem.
-    mass : array_like or float
-        Particle masses (> 0).
-    u : array_like or float
-        Specific internal energy (> 0).
-    vel : array_like, optional
+    mass : array_like or Quantity
+        Particle masses (> 0); a scalar applies to all particles.
+    u : array_like or Quantity
+        Specific internal energy (> 0), e.g. in km^2/s^2.
+    vel : array_like or Quantity, optional
         Velocities, same shape as ``pos`` (default zero).
-    h : array_like, optional
-        Initial smoothing lengths (> 0); by default they are found from the density.
+    h : array_like or Quantity, optional
+        Initial smoothing lengths (> 0; Gaussian width); by default found from the density.
     ids : array_like of int, optional
-        Particle identifiers (default 0 .. N-1).
+        Unique particle identifiers (default 0 .. N-1).
+    units : gsph.UnitSystem, optional
+        Code units (default: dimensionless).
+
+    Raises
+    ------
+    ValueError
+        For NaN or inf, non-positive mass, energy or h, mismatched shapes, no particles,
+        duplicate ids, bare numbers with a dimensional unit system or incompatible units;
+        the message names the field and the first bad index.
 
     Examples
     --------
     >>> p = Particles(pos=[0.1, 0.2, 0.3], mass=1.0, u=1.0)
-    >>> p.n, p.dim, p.pos.shape
+    >>> p.n, p.dim, p.arrays.pos.shape
     (3, 1, (3, 3))
     """
 
-    def __init__(self, pos, mass, u, vel=None, h=None, ids=None):
-        pos = _as_array("pos", pos)
+    def __init__(self, pos, mass, u, vel=None, h=None, ids=None, units=None):
+        units = UnitSystem() if units is None else units
+        if not isinstance(units, UnitSystem):
+            raise TypeError(f"units must be a gsph.UnitSystem, got {type(units).__name__}")
+        self.units = units
+        pos = self._convert("pos", pos)
         if pos.ndim == 1:
             pos = pos[:, None]
         if pos.ndim != 2 or not 1 <= pos.shape[1] <= 3:
@@ -57,27 +70,34 @@ class Particles:
             raise ValueError("a simulation needs at least one particle; pos is empty")
         self.n = n
         self.dim = dim
-        self.pos = np.zeros((n, 3))
-        self.pos[:, :dim] = pos
-        self.vel = np.zeros((n, 3))
+        a = SimpleNamespace(pos=np.zeros((n, 3)), vel=np.zeros((n, 3)))
+        a.pos[:, :dim] = pos
         if vel is not None:
-            vel = _as_array("vel", vel)
+            vel = self._convert("vel", vel)
             vel = vel[:, None] if vel.ndim == 1 else vel
             if vel.shape != (n, dim):
                 raise ValueError(f"vel must have the shape of pos {(n, dim)}, got {vel.shape}")
-            self.vel[:, :dim] = vel
-        self.mass = self._positive("mass", mass)
-        self.u = self._positive("u", u)
-        self.h = None if h is None else self._positive("h", h)
-        self.ids = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, np.int64)
-        if self.ids.shape != (n,):
-            raise ValueError(f"ids must have shape ({n},), got {self.ids.shape}")
-        if len(np.unique(self.ids)) != n:
+            a.vel[:, :dim] = vel
+        a.mass = self._positive("mass", mass)
+        a.u = self._positive("u", u)
+        a.h = None if h is None else self._positive("h", h)
+        a.ids = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids).astype(np.int64)
+        if a.ids.shape != (n,):
+            raise ValueError(f"ids must have shape ({n},), got {a.ids.shape}")
+        if len(np.unique(a.ids)) != n:
             raise ValueError("ids must be unique")
+        self.arrays = a
+
+    def _convert(self, name, value):
+        arr = self.units.to_code(value, _KINDS[name], dim=3, name=name)
+        if arr.size and not np.all(np.isfinite(arr)):
+            rows = ~np.isfinite(arr.reshape(len(arr), -1)).all(axis=1) if arr.ndim else [True]
+            raise ValueError(f"{name} contains NaN or inf (first bad index {_first_bad(rows)})")
+        return arr
 
     def _positive(self, name, value):
-        arr = _as_array(name, value)
-        arr = np.broadcast_to(arr, (self.n,)).copy() if arr.ndim == 0 else arr
+        arr = self._convert(name, value)
+        arr = np.full(self.n, float(arr)) if arr.ndim == 0 else arr
         if arr.shape != (self.n,):
             raise ValueError(f"{name} must be a number or have shape ({self.n},), got {arr.shape}")
         if np.any(arr <= 0):
@@ -85,8 +105,32 @@ class Particles:
             raise ValueError(f"{name} must be positive; {name}[{i}] = {arr[i]!r}")
         return arr
 
+    def _quantity(self, name):
+        arr = getattr(self.arrays, name)
+        if arr is None:
+            return None
+        if arr.ndim == 2:
+            arr = arr[:, :self.dim]
+        return self.units.to_quantity(arr, _KINDS[name])
+
+    pos = property(lambda self: self._quantity("pos"), doc="Positions (Quantity, (N, d)).")
+    vel = property(lambda self: self._quantity("vel"), doc="Velocities (Quantity, (N, d)).")
+    mass = property(lambda self: self._quantity("mass"), doc="Masses (Quantity).")
+    u = property(lambda self: self._quantity("u"), doc="Specific internal energy (Quantity).")
+    h = property(lambda self: self._quantity("h"), doc="Initial smoothing lengths or None.")
+
+    @property
+    def ids(self):
+        """Particle identifiers (int64)."""
+        return self.arrays.ids
+
+    def to_unyt(self, name):
+        """A field as a ``unyt_array`` (for yt pipelines)."""
+        arr = getattr(self.arrays, name)
+        return self.units.to_unyt(arr[:, :self.dim] if arr.ndim == 2 else arr, _KINDS[name])
+
     def __len__(self):
         return self.n
 
     def __repr__(self):
-        return f"Particles(n={self.n}, dim={self.dim})"
+        return f"Particles(n={self.n}, dim={self.dim}, units={self.units!r})"

@@ -46,10 +46,11 @@ class Scene:
         gamma = float(gamma)
         if not (np.isfinite(gamma) and gamma > 1.0):
             raise ValueError(f"gamma must be a number > 1, got {gamma!r}")
-        inside = box.contains(particles.pos)
+        pos = particles.arrays.pos
+        inside = box.contains(pos)
         if not inside.all():
             i = int(np.flatnonzero(~inside)[0])
-            raise ValueError(f"particle {i} at {particles.pos[i, :box.dim].tolist()} lies outside "
+            raise ValueError(f"particle {i} at {pos[i, :box.dim].tolist()} lies outside "
                              f"the box {box.lo[:box.dim].tolist()}..{box.hi[:box.dim].tolist()}")
         self.particles = particles
         self.box = box

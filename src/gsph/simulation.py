@@ -1,4 +1,5 @@
 """Simulation: the time loop over a plan of steps built from what the scene asks for."""
+import json
 import math
 import sys
 import time as _time
@@ -13,6 +14,19 @@ from .scene import Scene
 __all__ = ["Simulation", "SimulationError"]
 
 _SQRT2 = math.sqrt(2.0)
+
+
+#: Snapshot variables: (quantity kind, long name, description).
+SNAPSHOT_FIELDS = {
+    "x": ("length", "position", "particle position"),
+    "v": ("velocity", "velocity", "particle velocity"),
+    "m": ("mass", "mass", "particle mass"),
+    "u": ("specific_energy", "specific internal energy", "internal energy per unit mass"),
+    "rho": ("density", "density", "summation density rho_i = sum_j m_j W(x_i - x_j, h_i)"),
+    "p": ("pressure", "pressure", "ideal-gas pressure (gamma - 1) rho u"),
+    "h": ("length", "smoothing length",
+          "Gaussian kernel width h, W ~ exp(-r^2/h^2), truncated at q_max h"),
+}
 
 
 class SimulationError(RuntimeError):
@@ -98,7 +112,8 @@ class Simulation:
         self.box = scene.box
         self.dim = scene.dim
         self.gamma = scene.gamma
-        parts = scene.particles
+        parts = scene.particles.arrays
+        self.units = scene.particles.units
         self.ids = parts.ids.copy()
         self.pos = parts.pos.copy()
         self.vel = parts.vel.copy()
@@ -241,15 +256,17 @@ class Simulation:
 
         Parameters
         ----------
-        t_end : float
-            End time; the last step is shortened to land on it.
+        t_end : float or Quantity
+            End time (a bare number is in code units); the last step is shortened to
+            land on it.
         progress : bool or None
             Print a progress line to stderr every few seconds; None shows it only once
             the run has taken more than 5 s.
         max_steps : int, optional
             Stop after this many steps even if ``t_end`` is not reached.
         """
-        t_end = float(t_end)
+        t_end = float(self.units.to_code(t_end, "time", name="t_end")) \
+            if hasattr(t_end, "unit") or hasattr(t_end, "units") else float(t_end)
         if not math.isfinite(t_end) or t_end < self.time:
             raise ValueError(f"t_end must be a finite time >= the current time {self.time}, "
                              f"got {t_end!r}")
@@ -329,11 +346,10 @@ class Simulation:
                    "box_size": float(np.max(self.box.length[:self.dim])),
                    "gamma": self.gamma, "scene": self.scene.name,
                    "kernel": repr(self.hydro.kernel), "scheme": repr(self.hydro),
-                   "gsph_version": __version__, "units": "dimensionless code units"})
-        long = {"x": "position", "v": "velocity", "m": "mass",
-                "u": "specific internal energy", "rho": "density", "p": "pressure",
-                "h": "smoothing length (Gaussian width, W ~ exp(-r^2/h^2))"}
-        for k, v in long.items():
-            ds[k].attrs["long_name"] = v
-            ds[k].attrs["units"] = ""
+                   "gsph_version": __version__,
+                   "unit_system": json.dumps(self.units.config()),
+                   "time_units": self.units.unit_string("time", self.dim)})
+        for name, (kind, long_name, description) in SNAPSHOT_FIELDS.items():
+            ds[name].attrs.update(units=self.units.unit_string(kind, self.dim),
+                                  long_name=long_name, description=description)
         return ds

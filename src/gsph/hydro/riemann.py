@@ -33,7 +33,7 @@ TWO_SHOCK = 2
 SOLVERS = {"exact": EXACT, "hllc": HLLC, "two_shock": TWO_SHOCK}
 
 # Exact solver controls: bound on the final Newton step in ln p, and iteration cap.
-EXACT_TOL = 1e-8
+EXACT_TOL = 1e-6
 EXACT_MAXITER = 200
 # Two-shock solver controls.
 TWO_SHOCK_TOL = 1e-10
@@ -221,7 +221,7 @@ def exact_star(rhoL, pL, uL, rhoR, pR, uR, gamma):
     no vacuum forms; while no upper end is known a step that leaves the bracket doubles
     ``p``), and a Newton step leaving the bracket is replaced by bisection (geometric mean
     when ``b > 10 a > 0``, arithmetic otherwise). The iteration stops when the Newton step
-    in ``ln p`` is below ``EXACT_TOL`` (1e-8): the update is taken and v* corrected to first
+    in ``ln p`` is below ``EXACT_TOL`` (1e-6): the update is taken and v* corrected to first
     order in it, so both carry an error of order ``EXACT_TOL**2``. If the bracket collapses
     or 200 iterations pass, the bracket end with the smaller ``|f|`` is returned
     (fallback; never NaN).

@@ -12,17 +12,19 @@ import tempfile
 import h5py
 import numpy as np
 
+from ..units import QUANTITY_EXPONENTS, UnitSystem
+
 __all__ = ["write", "read"]
 
-# dataset name -> (snapshot variable, exponents of (L, M, t), long name)
+# dataset name -> (snapshot variable, quantity kind)
 _FIELDS = {
-    "Coordinates": ("x", (1, 0, 0), "position"),
-    "Velocities": ("v", (1, 0, -1), "velocity"),
-    "Masses": ("m", (0, 1, 0), "mass"),
-    "InternalEnergy": ("u", (2, 0, -2), "specific internal energy"),
-    "Density": ("rho", (-3, 1, 0), "density"),
-    "Pressure": ("p", (-1, 1, -2), "pressure"),
-    "SmoothingLength": ("h", (1, 0, 0), "smoothing length"),
+    "Coordinates": ("x", "length"),
+    "Velocities": ("v", "velocity"),
+    "Masses": ("m", "mass"),
+    "InternalEnergy": ("u", "specific_energy"),
+    "Density": ("rho", "density"),
+    "Pressure": ("p", "pressure"),
+    "SmoothingLength": ("h", "length"),
 }
 
 
@@ -50,21 +52,25 @@ def write(ds, path):
             hdr.attrs["Scale-factor"] = 1.0
             hdr.attrs["Dimension"] = int(ds.attrs["dim"])
             hdr.attrs["BoxSize"] = float(ds.attrs["box_size"])
+            us = UnitSystem.from_config(json.loads(ds.attrs["unit_system"]))
+            ul, um, ut = us.cgs_factors()
             units = f.create_group("Units")
-            for key in ("Unit length in cgs (U_L)", "Unit mass in cgs (U_M)",
-                        "Unit time in cgs (U_t)", "Unit current in cgs (U_I)",
-                        "Unit temperature in cgs (U_T)"):
-                units.attrs[key] = 1.0
+            for key, val in (("Unit length in cgs (U_L)", ul), ("Unit mass in cgs (U_M)", um),
+                             ("Unit time in cgs (U_t)", ut), ("Unit current in cgs (U_I)", 1.0),
+                             ("Unit temperature in cgs (U_T)", 1.0)):
+                units.attrs[key] = float(val)
+            dim = int(ds.attrs["dim"])
             part = f.create_group("PartType0")
-            for name, (var, (el, em, et), long_name) in _FIELDS.items():
+            for name, (var, kind) in _FIELDS.items():
+                el, em, et = QUANTITY_EXPONENTS(kind, dim)
                 d = part.create_dataset(name, data=ds[var].values)
                 d.attrs["U_L exponent"] = float(el)
                 d.attrs["U_M exponent"] = float(em)
                 d.attrs["U_t exponent"] = float(et)
                 d.attrs["U_I exponent"] = 0.0
                 d.attrs["U_T exponent"] = 0.0
-                d.attrs["units"] = ds[var].attrs.get("units", "")
-                d.attrs["long_name"] = long_name
+                for key in ("units", "long_name", "description"):
+                    d.attrs[key] = ds[var].attrs[key]
             part.create_dataset("ParticleIDs", data=ds["particle_id"].values)
             prov = f.create_group("gsph")
             prov.attrs["attrs"] = json.dumps({k: (v.item() if hasattr(v, "item") else v)
@@ -85,10 +91,11 @@ def read(path):
             raise ValueError(f"{path} is not a gsph snapshot (Header/Code is not 'gsph')")
         part = f["PartType0"]
         data = {}
-        for name, (var, _, long_name) in _FIELDS.items():
+        for name, (var, _) in _FIELDS.items():
             arr = part[name][()]
             dims = ("particle", "xyz") if arr.ndim == 2 else ("particle",)
-            data[var] = (dims, arr, {"units": part[name].attrs["units"], "long_name": long_name})
+            data[var] = (dims, arr, {k: part[name].attrs[k]
+                                     for k in ("units", "long_name", "description")})
         attrs = json.loads(f["gsph"].attrs["attrs"])
         ids = part["ParticleIDs"][()]
     return xr.Dataset(data, coords={"particle_id": ("particle", ids), "xyz": ["x", "y", "z"]},

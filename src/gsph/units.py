@@ -1,0 +1,213 @@
+"""Code units: conversion between astropy/unyt quantities and the float64 the kernels use.
+
+A unit system fixes the code units of length, mass and time; every other unit follows
+from them (velocity L/T, specific energy L^2/T^2, density M/L^d, pressure M L^(2-d)/T^2
+in d dimensions) and the gravitational constant in code units follows from CODATA G.
+"""
+import math
+
+import astropy.constants as const
+import astropy.units as u
+import numpy as np
+
+__all__ = ["UnitSystem", "QUANTITY_EXPONENTS"]
+
+
+def QUANTITY_EXPONENTS(kind, dim=3):
+    """Exponents (L, M, T) of a named quantity in ``dim`` dimensions."""
+    table = {
+        "length": (1, 0, 0), "mass": (0, 1, 0), "time": (0, 0, 1),
+        "velocity": (1, 0, -1), "acceleration": (1, 0, -2),
+        "specific_energy": (2, 0, -2), "energy": (2, 1, -2),
+        "momentum": (1, 1, -1),
+        "density": (-dim, 1, 0), "pressure": (2 - dim, 1, -2),
+        "dimensionless": (0, 0, 0),
+    }
+    try:
+        return table[kind]
+    except KeyError:
+        raise ValueError(f"unknown quantity kind {kind!r}; known: {sorted(table)}") from None
+
+
+def _as_unit(value, name, physical_type):
+    if value is None:
+        return None
+    if isinstance(value, str):
+        value = u.Unit(value)
+    if isinstance(value, u.Quantity):
+        unit = value.unit * value.value if value.isscalar else None
+        if unit is None:
+            raise ValueError(f"{name} must be a scalar unit or quantity, got an array")
+        value = u.Unit(unit)
+    if not isinstance(value, u.UnitBase):
+        try:  # unyt units and quantities
+            value = u.Unit(str(value.units if hasattr(value, "units") else value))
+        except (ValueError, TypeError):
+            raise TypeError(f"{name} must be an astropy unit or quantity, got {value!r}") from None
+    if value.physical_type != physical_type:
+        raise ValueError(f"{name} must be a {physical_type}, got {value} "
+                         f"({value.physical_type})")
+    return value
+
+
+class UnitSystem:
+    """Code units of length, mass and time.
+
+    Parameters
+    ----------
+    length, mass, time : astropy unit, Quantity, or str
+        The code units, e.g. ``length=u.pc, mass=u.Msun, time=u.Myr``. All three, or none
+        for the dimensionless system (``UnitSystem()``), where bare numbers are accepted.
+
+    Examples
+    --------
+    >>> import astropy.units as u
+    >>> us = UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
+    >>> round(float(us.G), 5)
+    0.0045
+    >>> float(us.to_code(1.0 * u.km / u.s, "velocity"))  # doctest: +ELLIPSIS
+    1.0227...
+    """
+
+    def __init__(self, length=None, mass=None, time=None):
+        given = [v is not None for v in (length, mass, time)]
+        if any(given) and not all(given):
+            raise ValueError("give all of length, mass and time, or none for a dimensionless "
+                             "system (UnitSystem.from_G builds one from two with G = 1)")
+        self.length = _as_unit(length, "length", "length")
+        self.mass = _as_unit(mass, "mass", "mass")
+        self.time = _as_unit(time, "time", "time")
+
+    @classmethod
+    def from_G(cls, length=None, mass=None, time=None, velocity=None):
+        """A system with G = 1 from two of length, mass, time and velocity.
+
+        Examples
+        --------
+        >>> import astropy.units as u
+        >>> us = UnitSystem.from_G(length=u.kpc, mass=1e10 * u.Msun)
+        >>> round(float(us.G), 12)
+        1.0
+        """
+        G = const.G.cgs.value
+        vals = {k: v for k, v in dict(length=length, mass=mass, time=time,
+                                      velocity=velocity).items() if v is not None}
+        if len(vals) != 2:
+            raise ValueError(f"from_G needs exactly two of length, mass, time, velocity; "
+                             f"got {sorted(vals)}")
+        cgs = {}
+        for k, v in vals.items():
+            ptype = "speed" if k == "velocity" else k
+            cgs[k] = _as_unit(v, k, ptype).to({"length": u.cm, "mass": u.g, "time": u.s,
+                                                "velocity": u.cm / u.s}[k])
+        L, M, T = cgs.get("length"), cgs.get("mass"), cgs.get("time")
+        V = cgs.get("velocity")
+        # G M T^2 / L^3 = 1 with L = V T where a velocity is given
+        if L is not None and M is not None:
+            T = math.sqrt(L**3 / (G * M))
+        elif L is not None and T is not None:
+            M = L**3 / (G * T**2)
+        elif M is not None and T is not None:
+            L = (G * M * T**2) ** (1.0 / 3.0)
+        elif V is not None and L is not None:
+            T = L / V
+            M = L**3 / (G * T**2)
+        elif V is not None and M is not None:
+            L = G * M / V**2
+            T = L / V
+        else:  # velocity and time
+            L = V * T
+            M = L**3 / (G * T**2)
+        return cls(length=L * u.cm, mass=M * u.g, time=T * u.s)
+
+    @property
+    def dimensionless(self):
+        """True for the unit-free system of test problems."""
+        return self.length is None
+
+    @property
+    def G(self):
+        """Gravitational constant in code units (1 in the dimensionless system)."""
+        if self.dimensionless:
+            return 1.0
+        return float((const.G * self.mass * self.time**2 / self.length**3).decompose())
+
+    def cgs_factors(self):
+        """(U_L, U_M, U_t): the code units in cm, g and s (1, 1, 1 when dimensionless)."""
+        if self.dimensionless:
+            return 1.0, 1.0, 1.0
+        return (self.length.to(u.cm), self.mass.to(u.g), self.time.to(u.s))
+
+    def unit(self, kind, dim=3):
+        """The astropy unit of a quantity kind in this system (dimensionless if unit-free)."""
+        el, em, et = QUANTITY_EXPONENTS(kind, dim)
+        if self.dimensionless:
+            return u.dimensionless_unscaled
+        return self.length**el * self.mass**em * self.time**et
+
+    def unit_string(self, kind, dim=3):
+        """The unit as a string astropy can parse ('' when dimensionless)."""
+        unit = self.unit(kind, dim)
+        return "" if unit == u.dimensionless_unscaled else unit.to_string()
+
+    def to_code(self, value, kind, dim=3, name=None):
+        """Strip units: a Quantity or unyt array -> float64 ndarray in code units.
+
+        A bare number is accepted only in the dimensionless system.
+        """
+        name = name or kind
+        if value is None:
+            return None
+        if hasattr(value, "units") and not isinstance(value, u.Quantity):  # unyt
+            value = u.Quantity(np.asarray(value.to_value()), str(value.units))
+        if isinstance(value, u.Quantity):
+            if self.dimensionless:
+                if value.unit.physical_type == "dimensionless":
+                    return np.asarray(value.to_value(u.dimensionless_unscaled), dtype=float)
+                raise ValueError(f"{name} has units ({value.unit}) but the unit system is "
+                                 "dimensionless; give gsph.Particles a units=gsph.UnitSystem(...)")
+            target = self.unit(kind, dim)
+            try:
+                return np.asarray(value.to_value(target), dtype=float)
+            except u.UnitConversionError:
+                raise ValueError(f"{name} must be a {kind} (convertible to {target}), "
+                                 f"got {value.unit}") from None
+        if not self.dimensionless:
+            raise ValueError(f"{name} is a bare number but the unit system has units; "
+                             f"give it units, e.g. as an astropy Quantity in {self.unit(kind, dim)}")
+        return np.asarray(value, dtype=float)
+
+    def to_quantity(self, array, kind, dim=3):
+        """Attach units: code-unit array -> astropy Quantity."""
+        return u.Quantity(np.asarray(array), self.unit(kind, dim), copy=False)
+
+    def to_unyt(self, array, kind, dim=3):
+        """Code-unit array -> unyt_array (for yt pipelines)."""
+        import unyt
+
+        q = self.to_quantity(array, kind, dim)
+        return unyt.unyt_array(q.value, str(q.unit) if not self.dimensionless else "")
+
+    def config(self):
+        """Plain description (for snapshots and checkpoints): cgs values of the units."""
+        if self.dimensionless:
+            return {"dimensionless": True}
+        ul, um, ut = self.cgs_factors()
+        return {"dimensionless": False, "length_cm": float(ul), "mass_g": float(um),
+                "time_s": float(ut)}
+
+    @classmethod
+    def from_config(cls, cfg):
+        """Inverse of :meth:`config`."""
+        if cfg.get("dimensionless", False):
+            return cls()
+        return cls(length=cfg["length_cm"] * u.cm, mass=cfg["mass_g"] * u.g,
+                   time=cfg["time_s"] * u.s)
+
+    def __eq__(self, other):
+        return isinstance(other, UnitSystem) and self.config() == other.config()
+
+    def __repr__(self):
+        if self.dimensionless:
+            return "UnitSystem(dimensionless)"
+        return f"UnitSystem(length={self.length}, mass={self.mass}, time={self.time})"
