@@ -182,11 +182,16 @@ class UnitSystem:
         return u.Quantity(np.asarray(array), self.unit(kind, dim), copy=False)
 
     def to_unyt(self, array, kind, dim=3):
-        """Code-unit array -> unyt_array (for yt pipelines)."""
+        """Code-unit array -> unyt_array in cgs (for yt pipelines; '' when dimensionless)."""
         import unyt
 
-        q = self.to_quantity(array, kind, dim)
-        return unyt.unyt_array(q.value, str(q.unit) if not self.dimensionless else "")
+        if self.dimensionless:
+            return unyt.unyt_array(np.asarray(array, dtype=float), "")
+        el, em, et = QUANTITY_EXPONENTS(kind, dim)
+        ul, um, ut = self.cgs_factors()
+        factor = ul**el * um**em * ut**et
+        unit = "*".join(f"{b}**{e}" for b, e in (("cm", el), ("g", em), ("s", et)) if e) or ""
+        return unyt.unyt_array(np.asarray(array, dtype=float) * factor, unit)
 
     def config(self):
         """Plain description (for snapshots and checkpoints): cgs values of the units."""
