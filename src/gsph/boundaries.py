@@ -137,6 +137,11 @@ class Box:
                     periodic=self.periodic[:self.dim].tolist(),
                     walls=self.walls[:self.dim].tolist())
 
+    @classmethod
+    def from_config(cls, cfg):
+        """Inverse of :meth:`config`."""
+        return cls(cfg["lo"], cfg["hi"], periodic=cfg["periodic"], walls=cfg["walls"])
+
     def __repr__(self):
         return (f"Box(lo={self.lo[:self.dim].tolist()}, hi={self.hi[:self.dim].tolist()}, "
                 f"kinds={self.kinds()})")

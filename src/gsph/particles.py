@@ -88,6 +88,16 @@ class Particles:
             raise ValueError("ids must be unique")
         self.arrays = a
 
+    @classmethod
+    def from_arrays(cls, pos, vel, mass, u, h, ids, dim, units=None):
+        """Particles from code-unit arrays (``pos``, ``vel`` of shape (N, 3)), taken as they
+        are, bit for bit (used by restarts)."""
+        units = UnitSystem() if units is None else units
+        parts = cls(pos=np.asarray(pos)[:, :dim], mass=np.asarray(mass), u=np.asarray(u),
+                    vel=np.asarray(vel)[:, :dim], h=h, ids=ids)
+        parts.units = units
+        return parts
+
     def _convert(self, name, value):
         arr = self.units.to_code(value, _KINDS[name], dim=3, name=name)
         if arr.size and not np.all(np.isfinite(arr)):

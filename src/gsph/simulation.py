@@ -9,6 +9,8 @@ import numpy as np
 from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
 from .hydro.godunov import Godunov, time_centred_update
 from .neighbours import find_pairs
+from .boundaries import Box
+from .particles import Particles
 from .scene import Scene
 
 __all__ = ["Simulation", "SimulationError"]
@@ -102,6 +104,12 @@ class Simulation:
     """
 
     def __init__(self, scene, hydro=None):
+        self._setup(scene, hydro)
+        self._converge_h()
+        self._history = []
+        self._record()
+
+    def _setup(self, scene, hydro):
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a gsph.Scene, got {type(scene).__name__}")
         hydro = Godunov() if hydro is None else hydro
@@ -127,9 +135,51 @@ class Simulation:
         self._fields = None
         self.plan = self._build_plan()
         self.h = parts.h.copy() if parts.h is not None else self._initial_h_guess()
-        self._converge_h()
-        self._history = []
-        self._record()
+        self.interrupted = False
+
+    # ------------------------------------------------------------ checkpoints
+    def checkpoint(self, path):
+        """Write the full state to ``path`` (HDF5) for a bit-exact :meth:`restart`."""
+        from .io.checkpoint import write_checkpoint
+
+        write_checkpoint(self, path)
+
+    @classmethod
+    def restart(cls, path):
+        """Continue a run from a checkpoint written by :meth:`checkpoint`.
+
+        Examples
+        --------
+        >>> import gsph, tempfile, os
+        >>> sim = gsph.Simulation(gsph.problems.sod(n=20))
+        >>> path = os.path.join(tempfile.mkdtemp(), "run.chk")
+        >>> sim.checkpoint(path)
+        >>> gsph.Simulation.restart(path).step_count
+        0
+        """
+        from .io.checkpoint import read_checkpoint
+        from .units import UnitSystem
+
+        meta, state, history = read_checkpoint(path)
+        sc = meta["scene"]
+        units = UnitSystem.from_config(meta["units"])
+        parts = Particles.from_arrays(state["pos"], state["vel"], state["mass"], state["u"],
+                                      state["h"], state["ids"], sc["dim"], units=units)
+        scene = Scene(parts, Box.from_config(sc["box"]), gamma=sc["gamma"], name=sc["name"],
+                      reference=sc["reference"], t_end=sc["t_end"])
+        sim = cls.__new__(cls)
+        sim._setup(scene, Godunov.from_config(meta["hydro"]))
+        sim.time = meta["time"]
+        sim.step_count = meta["step_count"]
+        sim.last_dt = meta["last_dt"]
+        sim._history = history
+        return sim
+
+    def write(self, path):
+        """Write the current snapshot as gsph-HDF5 (see :mod:`gsph.io.snapshot`)."""
+        from .io import write
+
+        write(self.snapshot(), path)
 
     # ------------------------------------------------------------------ plan
     def _build_plan(self):
@@ -222,37 +272,49 @@ class Simulation:
         return self.hydro.cfl * float(np.min(dx / f.v_sig))
 
     def step(self, dt=None):
-        """Advance one step (of ``dt``, or of the CFL step when None)."""
+        """Advance one step (of ``dt``, or of the CFL step when None).
+
+        If the step fails (a non-finite or non-positive result raises
+        :class:`SimulationError`) or is interrupted, the state is restored to the last good
+        one before the exception propagates, so nothing of the run is lost.
+        """
         f = self._prepare()
         if dt is None:
             dt = self.timestep()
-        n = f.n_real
-        acc, work = self.hydro.accelerations(f.pairs, f, dt, n)
-        time_centred_update(n, self.pos, self.vel, self.u, acc, work, dt)
+        saved = (self.pos.copy(), self.vel.copy(), self.u.copy(), self.h)
+        try:
+            acc, work = self.hydro.accelerations(f.pairs, f, dt, f.n_real)
+            time_centred_update(f.n_real, self.pos, self.vel, self.u, acc, work, dt)
+            self._check_state(self.step_count + 1, self.time + dt)
+        except BaseException:
+            self.pos, self.vel, self.u, self.h = saved
+            self._fields = None
+            raise
         self.h = f.h_next
         self._fields = None
         self.time += dt
         self.step_count += 1
         self.last_dt = dt
-        self._check_state()
         self._record()
 
-    def _check_state(self):
+    def _check_state(self, step, time):
         for name in ("pos", "vel", "u"):
             a = getattr(self, name)
             bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
-                raise SimulationError(f"{name} of particle {i} became {a[i]} at step "
-                                      f"{self.step_count}, t = {self.time:.6g}")
+                raise SimulationError(f"{name} of particle {i} (id {self.ids[i]}) became "
+                                      f"{a[i]} at step {step}, t = {time:.6g}")
         if np.any(self.u <= 0):
             i = int(np.flatnonzero(self.u <= 0)[0])
-            raise SimulationError(f"internal energy of particle {i} became {self.u[i]:.3e} "
-                                  f"at step {self.step_count}, t = {self.time:.6g}; "
+            raise SimulationError(f"internal energy of particle {i} (id {self.ids[i]}) became "
+                                  f"{self.u[i]:.3e} at step {step}, t = {time:.6g}; "
                                   "try a smaller cfl")
 
-    def run(self, t_end, progress=None, max_steps=None):
-        """Advance to time ``t_end`` (code units).
+    def run(self, t_end, progress=None, max_steps=None, snapshot_every=None,
+            snapshot_steps=None, snapshot_path="snapshot_{index:04d}.h5", checkpoint_path=None,
+            checkpoint_steps=None, checkpoint_wall=None):
+        """Advance to time ``t_end``, writing snapshots and checkpoints on the way.
 
         Parameters
         ----------
@@ -264,32 +326,89 @@ class Simulation:
             the run has taken more than 5 s.
         max_steps : int, optional
             Stop after this many steps even if ``t_end`` is not reached.
+        snapshot_every : float or Quantity, optional
+            Write a gsph-HDF5 snapshot every this much simulated time (steps are not
+            shortened to hit output times: the first step past each output time writes).
+        snapshot_steps : int, optional
+            Write a snapshot every this many steps.
+        snapshot_path : str
+            File name pattern of the snapshots; ``{index}`` counts them from 0, ``{step}``
+            is the step number.
+        checkpoint_path : str, optional
+            Where to write checkpoints (each replaces the previous one atomically).
+        checkpoint_steps, checkpoint_wall : int, float, optional
+            Checkpoint every this many steps, or every this many wall-clock seconds.
+
+        Notes
+        -----
+        On Ctrl-C the run writes a checkpoint (to ``checkpoint_path``, or
+        ``<scene>-interrupted.chk``) and returns with ``interrupted = True``. A failing step
+        restores the last good state, writes a checkpoint of it (``checkpoint_path`` or
+        ``<scene>-failed.chk``) and raises :class:`SimulationError`.
         """
-        t_end = float(self.units.to_code(t_end, "time", name="t_end")) \
-            if hasattr(t_end, "unit") or hasattr(t_end, "units") else float(t_end)
+        t_end = self._code_time(t_end, "t_end")
         if not math.isfinite(t_end) or t_end < self.time:
             raise ValueError(f"t_end must be a finite time >= the current time {self.time}, "
                              f"got {t_end!r}")
+        every = None if snapshot_every is None else self._code_time(snapshot_every,
+                                                                     "snapshot_every")
+        if every is not None and not every > 0:
+            raise ValueError(f"snapshot_every must be positive, got {snapshot_every!r}")
+        for name, val in (("snapshot_steps", snapshot_steps), ("checkpoint_steps",
+                                                                checkpoint_steps)):
+            if val is not None and (int(val) != val or val < 1):
+                raise ValueError(f"{name} must be a positive integer, got {val!r}")
+        if (checkpoint_steps or checkpoint_wall) and checkpoint_path is None:
+            raise ValueError("checkpoint_steps/checkpoint_wall need a checkpoint_path")
         start = _time.perf_counter()
-        last_print = start
+        last_print = last_chk = start
         steps = 0
-        while self.time < t_end * (1 - 1e-14) and (max_steps is None or steps < max_steps):
-            dt = self.timestep()
-            if self.time + dt > t_end:
-                dt = t_end - self.time
-            self.step(dt)
-            steps += 1
-            now = _time.perf_counter()
-            show = progress if progress is not None else (now - start > 5.0)
-            if show and (now - last_print > 2.0):
-                last_print = now
-                rate = steps / (now - start)
-                eta = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
-                print(f"gsph: step {self.step_count}  t = {self.time:.5g} / {t_end:.5g}  "
-                      f"dt = {self.last_dt:.3e}  {rate:.1f} steps/s  ~{eta:.0f} s left",
-                      file=sys.stderr, flush=True)
-        self.wall_time = _time.perf_counter() - start
-        self.steps_taken = steps
+        n_snap = 0
+        next_snap = self.time + every if every is not None else math.inf
+        self.interrupted = False
+        try:
+            while self.time < t_end * (1 - 1e-14) and (max_steps is None or steps < max_steps):
+                dt = min(self.timestep(), t_end - self.time)
+                self.step(dt)
+                steps += 1
+                now = _time.perf_counter()
+                if (self.time >= next_snap or
+                        (snapshot_steps and self.step_count % snapshot_steps == 0)):
+                    self.write(snapshot_path.format(index=n_snap, step=self.step_count))
+                    n_snap += 1
+                    while next_snap <= self.time:
+                        next_snap += every
+                if checkpoint_path and ((checkpoint_steps and steps % checkpoint_steps == 0)
+                                        or (checkpoint_wall and now - last_chk > checkpoint_wall)):
+                    self.checkpoint(checkpoint_path)
+                    last_chk = now
+                show = progress if progress is not None else (now - start > 5.0)
+                if show and (now - last_print > 2.0):
+                    last_print = now
+                    rate = steps / (now - start)
+                    left = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
+                    print(f"gsph: step {self.step_count}  t = {self.time:.5g} / {t_end:.5g}  "
+                          f"dt = {self.last_dt:.3e}  {rate:.1f} steps/s  ~{left:.0f} s left",
+                          file=sys.stderr, flush=True)
+        except KeyboardInterrupt:
+            path = checkpoint_path or f"{self.scene.name}-interrupted.chk"
+            self.checkpoint(path)
+            self.interrupted = True
+            print(f"gsph: interrupted at step {self.step_count}, t = {self.time:.6g}; "
+                  f"checkpoint written to {path}", file=sys.stderr, flush=True)
+        except SimulationError as err:
+            path = checkpoint_path or f"{self.scene.name}-failed.chk"
+            self.checkpoint(path)
+            raise SimulationError(f"{err}. The last good state (step {self.step_count}, "
+                                  f"t = {self.time:.6g}) is in {path}") from err
+        finally:
+            self.wall_time = _time.perf_counter() - start
+            self.steps_taken = steps
+
+    def _code_time(self, value, name):
+        if hasattr(value, "unit") or hasattr(value, "units"):
+            return float(self.units.to_code(value, "time", name=name))
+        return float(value)
 
     # --------------------------------------------------------------- outputs
     def _record(self):

@@ -291,6 +291,12 @@ class Godunov:
         self.c_smooth = float(c_smooth)
         self.kernel = kernel
 
+    @classmethod
+    def from_config(cls, cfg):
+        """Inverse of :meth:`config`."""
+        opts = {k: v for k, v in cfg.items() if k not in ("scheme", "kernel", "q_max")}
+        return cls(kernel=Gaussian(q_max=cfg["q_max"]), **opts)
+
     @property
     def needs_gradients(self):
         """Gradients are computed only for second order or cubic interpolation."""

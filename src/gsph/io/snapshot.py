@@ -6,12 +6,11 @@ fields, each with its unit exponents and a readable ``units`` string) and ``/gsp
 a write never leaves a truncated snapshot behind.
 """
 import json
-import os
-import tempfile
 
 import h5py
 import numpy as np
 
+from ._atomic import atomic_path
 from ..units import QUANTITY_EXPONENTS, UnitSystem
 
 __all__ = ["write", "read"]
@@ -30,11 +29,7 @@ _FIELDS = {
 
 def write(ds, path):
     """Write a snapshot Dataset (from ``Simulation.snapshot()``) to ``path`` atomically."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".h5.tmp", dir=folder)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             n = ds.sizes["particle"]
             hdr = f.create_group("Header")
@@ -75,11 +70,6 @@ def write(ds, path):
             prov = f.create_group("gsph")
             prov.attrs["attrs"] = json.dumps({k: (v.item() if hasattr(v, "item") else v)
                                               for k, v in ds.attrs.items()})
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
 
 
 def read(path):
