@@ -1,4 +1,4 @@
 """Snapshot input and output."""
-from .snapshot import read, write
+from .snapshot import check, read, write, yt_load
 
-__all__ = ["read", "write"]
+__all__ = ["check", "read", "write", "yt_load"]

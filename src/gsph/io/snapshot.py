@@ -13,7 +13,7 @@ import numpy as np
 from ._atomic import atomic_path
 from ..units import QUANTITY_EXPONENTS, UnitSystem
 
-__all__ = ["write", "read"]
+__all__ = ["write", "read", "check", "yt_load"]
 
 # dataset name -> (snapshot variable, quantity kind)
 _FIELDS = {
@@ -23,8 +23,12 @@ _FIELDS = {
     "InternalEnergy": ("u", "specific_energy"),
     "Density": ("rho", "density"),
     "Pressure": ("p", "pressure"),
-    "SmoothingLength": ("h", "length"),
+    "GaussianWidth": ("h", "length"),
 }
+
+#: Compact-support radius of yt's cubic spline with the second moment of the Gaussian of
+#: width h (3D: <r^2> = 3h^2/2 against 9H^2/40): H = sqrt(20/3) h.
+CUBIC_EQUIVALENT = (20.0 / 3.0) ** 0.5
 
 
 def write(ds, path):
@@ -33,7 +37,7 @@ def write(ds, path):
         with h5py.File(tmp, "w") as f:
             n = ds.sizes["particle"]
             hdr = f.create_group("Header")
-            hdr.attrs["Code"] = "gsph"
+            hdr.attrs["Code"] = np.bytes_("gsph")  # fixed-length ASCII, as yt expects
             hdr.attrs["gsph_version"] = ds.attrs.get("gsph_version", "")
             npart = np.array([n, 0, 0, 0, 0, 0], dtype=np.uint32)
             hdr.attrs["NumPart_ThisFile"] = npart
@@ -66,6 +70,13 @@ def write(ds, path):
                 d.attrs["U_T exponent"] = 0.0
                 for key in ("units", "long_name", "description"):
                     d.attrs[key] = ds[var].attrs[key]
+            d = part.create_dataset("SmoothingLength", data=CUBIC_EQUIVALENT * ds["h"].values)
+            d.attrs.update({k: v for k, v in part["GaussianWidth"].attrs.items()
+                            if k != "description"})
+            d.attrs["kernel"] = "cubic"
+            d.attrs["description"] = ("compact-support radius H of the cubic spline with the "
+                                      "second moment of gsph's Gaussian: H = sqrt(20/3) h; "
+                                      "the Gaussian width h is GaussianWidth")
             part.create_dataset("ParticleIDs", data=ds["particle_id"].values)
             prov = f.create_group("gsph")
             prov.attrs["attrs"] = json.dumps({k: (v.item() if hasattr(v, "item") else v)
@@ -77,7 +88,8 @@ def read(path):
     import xarray as xr
 
     with h5py.File(path, "r") as f:
-        if f["Header"].attrs.get("Code") != "gsph":
+        code = f["Header"].attrs.get("Code", b"") if "Header" in f else b""
+        if (code.decode() if isinstance(code, bytes) else code) != "gsph":
             raise ValueError(f"{path} is not a gsph snapshot (Header/Code is not 'gsph')")
         part = f["PartType0"]
         data = {}
@@ -90,3 +102,97 @@ def read(path):
         ids = part["ParticleIDs"][()]
     return xr.Dataset(data, coords={"particle_id": ("particle", ids), "xyz": ["x", "y", "z"]},
                       attrs=attrs)
+
+
+_HEADER_KEYS = ("Code", "NumPart_ThisFile", "NumPart_Total", "NumPart_Total_HighWord",
+                "MassTable", "NumFilesPerSnapshot", "Flag_Entropy_ICs", "BoxSize", "Time",
+                "Redshift", "Scale-factor", "Dimension")
+_UNIT_KEYS = ("Unit length in cgs (U_L)", "Unit mass in cgs (U_M)", "Unit time in cgs (U_t)",
+              "Unit current in cgs (U_I)", "Unit temperature in cgs (U_T)")
+_FORBIDDEN = ("Config", "Constants", "FOF", "Group", "Subhalo", "Policy")
+
+
+def check(path):
+    """Validate the gsph-HDF5 v1 layout of ``path``; returns the list of problems found
+    (empty when the file is valid)."""
+    problems = []
+    try:
+        f = h5py.File(path, "r")
+    except OSError as err:
+        return [f"cannot open {path} as HDF5: {err}"]
+    with f:
+        for name in _FORBIDDEN:
+            if name in f:
+                problems.append(f"top-level group {name!r} must not exist (other readers "
+                                "would take the file for another code's)")
+        if "Header" not in f:
+            return problems + ["missing /Header"]
+        hdr = f["Header"].attrs
+        problems += [f"/Header lacks {k!r}" for k in _HEADER_KEYS if k not in hdr]
+        code = hdr.get("Code", b"")
+        if (code.decode() if isinstance(code, bytes) else code) != "gsph":
+            problems.append(f"/Header Code is {code!r}, expected 'gsph'")
+        if "BoxSize" in hdr and np.ndim(hdr["BoxSize"]) != 0:
+            problems.append("/Header BoxSize must be one value, not a vector")
+        if "Units" not in f:
+            problems.append("missing /Units")
+        else:
+            keys = set(f["Units"].attrs)
+            if keys != set(_UNIT_KEYS):
+                problems.append(f"/Units must hold exactly the five SWIFT keys, has {sorted(keys)}")
+        if "PartType0" not in f:
+            return problems + ["missing /PartType0"]
+        part = f["PartType0"]
+        n = int(hdr["NumPart_ThisFile"][0]) if "NumPart_ThisFile" in hdr else -1
+        for name in list(_FIELDS) + ["SmoothingLength", "ParticleIDs"]:
+            if name not in part:
+                problems.append(f"/PartType0 lacks {name!r}")
+                continue
+            d = part[name]
+            if d.shape[0] != n:
+                problems.append(f"/PartType0/{name} has {d.shape[0]} rows, Header says {n}")
+            if name != "ParticleIDs":
+                for key in ("U_L exponent", "U_M exponent", "U_t exponent", "units"):
+                    if key not in d.attrs:
+                        problems.append(f"/PartType0/{name} lacks the attribute {key!r}")
+                arr = d[()]
+                if not np.all(np.isfinite(arr)):
+                    problems.append(f"/PartType0/{name} holds NaN or inf")
+        for name in ("Coordinates", "Velocities"):
+            if name in part and part[name].shape[1:] != (3,):
+                problems.append(f"/PartType0/{name} must have shape (N, 3)")
+        if "Metallicity" in part and part["Metallicity"].ndim == 1:
+            problems.append("a 1-D /PartType0/Metallicity makes readers take the file for "
+                            "another code's")
+        if "gsph" not in f:
+            problems.append("missing /gsph provenance group")
+    return problems
+
+
+def yt_load(path, **kwargs):
+    """Open a 3D gsph-HDF5 snapshot in yt (Gadget HDF5 frontend) with the file's units,
+    the cubic-spline-equivalent smoothing length and the simulation's bounding box.
+
+    Extra keyword arguments go to ``yt.load``. Needs ``pip install 'gsph[yt]'``.
+    """
+    try:
+        import yt
+    except ImportError as err:  # pragma: no cover - depends on the environment
+        raise ImportError("yt_load needs yt: pip install 'gsph[yt]'") from err
+    problems = check(path)
+    if problems:
+        raise ValueError(f"{path} is not a valid gsph snapshot: " + "; ".join(problems))
+    with h5py.File(path, "r") as f:
+        attrs = json.loads(f["gsph"].attrs["attrs"])
+        ul = float(f["Units"].attrs["Unit length in cgs (U_L)"])
+        um = float(f["Units"].attrs["Unit mass in cgs (U_M)"])
+        ut = float(f["Units"].attrs["Unit time in cgs (U_t)"])
+    if int(attrs["dim"]) != 3:
+        raise ValueError(f"{path} is a {attrs['dim']}D snapshot; yt treats SPH particles as 3D "
+                         "(its density units would be wrong): use gsph.io.read instead")
+    bbox = np.column_stack([attrs["box_lo"], attrs["box_hi"]])
+    kwargs.setdefault("unit_base", {"UnitLength_in_cm": ul, "UnitMass_in_g": um,
+                                    "UnitVelocity_in_cm_per_s": ul / ut})
+    kwargs.setdefault("bounding_box", bbox)
+    kwargs.setdefault("kernel_name", "cubic")
+    return yt.load(path, **kwargs)
