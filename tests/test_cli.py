@@ -27,3 +27,18 @@ def test_cli_rejects_unknown_scheme(capsys):
 def test_cli_reports_bad_values(capsys):
     assert main(["run", "sod", "--n", "2", "-q"]) == 2
     assert "at least 4" in capsys.readouterr().err
+
+
+def test_cli_info_and_restart(tmp_path, capsys):
+    chk, snap = tmp_path / "s.chk", tmp_path / "s.h5"
+    assert main(["run", "sod", "--n", "40", "--t-end", "0.03", "-q", "--checkpoint", str(chk),
+                 "-o", str(snap)]) == 0
+    assert main(["info", str(snap)]) == 0
+    out = capsys.readouterr().out
+    assert "gsph-HDF5 v1 snapshot" in out and "45 particles" in out
+    assert main(["info", str(chk)]) == 0
+    assert "step" in capsys.readouterr().out
+    assert main(["run", "--restart", str(chk), "--t-end", "0.06", "-q"]) == 0
+    assert "restarted from" in capsys.readouterr().out
+    assert main(["info", str(tmp_path / "missing.h5")]) == 2
+    assert "no such file" in capsys.readouterr().err

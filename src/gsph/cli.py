@@ -28,18 +28,33 @@ def _run(args):
     from .compare import l1_errors
     from .simulation import Simulation
 
-    scene = PROBLEMS[args.problem](n=args.n, dim=args.dim)
-    hydro = make_scheme(args.scheme, riemann=args.riemann, cfl=args.cfl)
-    t_end = args.t_end if args.t_end is not None else scene.t_end
     start = time.perf_counter()
-    sim = Simulation(scene, hydro=hydro)
-    sim.run(t_end, progress=None if not args.quiet else False)
+    if args.restart:
+        sim = Simulation.restart(args.restart)
+        scene, hydro = sim.scene, sim.hydro
+        print(f"restarted from {args.restart} at step {sim.step_count}, t = {sim.time:.6g}")
+    else:
+        if args.problem is None:
+            raise ValueError("give a problem to run (e.g. 'gsph run sod') or --restart FILE")
+        scene = PROBLEMS[args.problem](n=args.n, dim=args.dim)
+        hydro = make_scheme(args.scheme, riemann=args.riemann, cfl=args.cfl)
+        sim = Simulation(scene, hydro=hydro)
+    t_end = args.t_end if args.t_end is not None else scene.t_end
+    if t_end is None:
+        raise ValueError("this scene has no customary end time: give --t-end")
+    sim.run(t_end, progress=None if not args.quiet else False,
+            checkpoint_path=args.checkpoint, checkpoint_wall=600.0 if args.checkpoint else None)
+    if sim.interrupted:
+        return 130
+    if args.checkpoint:
+        sim.checkpoint(args.checkpoint)
+        print(f"wrote checkpoint {args.checkpoint}")
     wall = time.perf_counter() - start
     ds = sim.snapshot()
     n = scene.particles.n
     print(f"{scene.name}: N = {n}, dim = {scene.dim}, scheme = {hydro!r}")
     print(f"t = {sim.time:.6g} after {sim.step_count} steps, wall time {wall:.2f} s "
-          f"({1e6 * sim.wall_time / max(1, sim.step_count * n):.2f} us per particle-step)")
+          f"({1e6 * sim.wall_time / max(1, sim.steps_taken * n):.2f} us per particle-step)")
     if scene.reference:
         lo, hi = scene.box.lo[0], scene.box.hi[0]
         margin = 0.1 * (hi - lo)
@@ -57,12 +72,57 @@ def _run(args):
     return 0
 
 
+def _info(path):
+    import os
+
+    import h5py
+    import numpy as np
+
+    if not os.path.exists(path):
+        raise ValueError(f"no such file: {path}")
+    from .io import check, read
+
+    with h5py.File(path, "r") as f:
+        is_checkpoint = "meta" in f.attrs
+    if is_checkpoint:
+        from .io.checkpoint import read_checkpoint
+
+        meta, state, _ = read_checkpoint(path)
+        sc = meta["scene"]
+        print(f"{path}: gsph checkpoint ({meta['format']}, gsph {meta['gsph_version']})")
+        print(f"  scene {sc['name']!r}, {len(state['mass'])} particles, {sc['dim']}D, "
+              f"gamma = {sc['gamma']:.6g}, box {sc['box']}")
+        print(f"  step {meta['step_count']}, t = {meta['time']:.6g}, units {meta['units']}")
+        print(f"  scheme {meta['hydro']}")
+        return 0
+    problems = check(path)
+    if problems:
+        print(f"{path}: not a valid gsph snapshot:")
+        for p in problems:
+            print(f"  - {p}")
+        return 1
+    ds = read(path)
+    a = ds.attrs
+    print(f"{path}: gsph-HDF5 v1 snapshot (gsph {a['gsph_version']})")
+    print(f"  scene {a['scene']!r}, {ds.sizes['particle']} particles, {a['dim']}D, "
+          f"t = {a['time']:.6g} {a['time_units']}, step {a['step']}, gamma = {a['gamma']:.6g}")
+    print(f"  scheme {a['scheme']}, kernel {a['kernel']}")
+    for name in ("rho", "p", "u", "h", "m"):
+        v = ds[name].values
+        print(f"  {name:4s} min {np.min(v):.4e}  max {np.max(v):.4e}  [{ds[name].attrs['units']}]")
+    return 0
+
+
 def main(argv=None):
     """Entry point of the ``gsph`` console script."""
     parser = argparse.ArgumentParser(prog="gsph", description="Godunov SPH (Inutsuka 2002)")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run a ready-made problem")
-    run.add_argument("problem", choices=sorted(PROBLEMS))
+    run.add_argument("problem", nargs="?", choices=sorted(PROBLEMS))
+    run.add_argument("--restart", default=None, metavar="FILE",
+                     help="continue from a checkpoint instead of starting a problem")
+    run.add_argument("--checkpoint", default=None, metavar="FILE",
+                     help="write a checkpoint every 10 minutes, on Ctrl-C and at the end")
     run.add_argument("--n", type=int, default=640, help="particles along x in the left state")
     run.add_argument("--dim", type=int, default=1, choices=(1, 2, 3))
     run.add_argument("--scheme", default="gsph2", choices=sorted(SCHEMES))
@@ -72,10 +132,12 @@ def main(argv=None):
     run.add_argument("-o", "--output", default=None, help="write a gsph-HDF5 snapshot")
     run.add_argument("--plot", default=None, help="draw rho, v, p, u against the exact solution")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+    info = sub.add_parser("info", help="summarise a gsph-HDF5 snapshot or a checkpoint")
+    info.add_argument("file")
     args = parser.parse_args(argv)
     try:
-        return _run(args)
-    except (ValueError, TypeError) as err:
+        return _run(args) if args.command == "run" else _info(args.file)
+    except (ValueError, TypeError, OSError) as err:
         print(f"gsph: error: {err}", file=sys.stderr)
         return 2
 
