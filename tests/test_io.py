@@ -85,3 +85,17 @@ def test_yt_opens_the_snapshot(sim3d, tmp_path):
     proj = yt.ProjectionPlot(ds, "z", ("gas", "density"))
     img = proj.frb["gas", "density"]
     assert np.all(np.isfinite(img)) and float(img.max()) > 0
+
+
+def test_pynbody_opens_the_snapshot(sim3d, tmp_path):
+    """swiftsimio cannot read the file: it wants a 3-vector BoxSize and length-1 header
+    arrays, which the Gadget readers (yt) do not accept; pynbody's Gadget-HDF reader opens
+    it (it does not read the SWIFT unit keys, so only raw values are compared)."""
+    pynbody = pytest.importorskip("pynbody")
+    path = tmp_path / "s.h5"
+    sim3d.write(path)
+    with pytest.warns(RuntimeWarning):
+        f = pynbody.load(str(path))
+    assert len(f.gas) == sim3d.pos.shape[0]
+    order = np.argsort(np.asarray(f.gas["iord"]))
+    assert np.allclose(np.asarray(f.gas["rho"])[order], sim3d.snapshot()["rho"].values, rtol=1e-12)

@@ -94,8 +94,8 @@ def test_hdf5_unit_attributes(tmp_path):
     gsph.io.write(sim.snapshot(), path)
     import h5py
     with h5py.File(path, "r") as f:
-        assert f["Units"].attrs["Unit length in cgs (U_L)"] == pytest.approx(u.pc.to(u.cm))
-        assert f["Units"].attrs["Unit mass in cgs (U_M)"] == pytest.approx(u.Msun.to(u.g))
+        assert f["Units"].attrs["Unit length in cgs (U_L)"][0] == pytest.approx(u.pc.to(u.cm))
+        assert f["Units"].attrs["Unit mass in cgs (U_M)"][0] == pytest.approx(u.Msun.to(u.g))
         d = f["PartType0/Velocities"]
         assert (d.attrs["U_L exponent"], d.attrs["U_t exponent"]) == (1.0, -1.0)
         assert f["PartType0/Density"].attrs["U_L exponent"] == -1.0  # 1D

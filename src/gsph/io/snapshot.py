@@ -57,7 +57,7 @@ def write(ds, path):
             for key, val in (("Unit length in cgs (U_L)", ul), ("Unit mass in cgs (U_M)", um),
                              ("Unit time in cgs (U_t)", ut), ("Unit current in cgs (U_I)", 1.0),
                              ("Unit temperature in cgs (U_T)", 1.0)):
-                units.attrs[key] = float(val)
+                units.attrs[key] = np.array([float(val)])  # shape (1,), as SWIFT writes
             dim = int(ds.attrs["dim"])
             part = f.create_group("PartType0")
             for name, (var, kind) in _FIELDS.items():
@@ -184,9 +184,7 @@ def yt_load(path, **kwargs):
         raise ValueError(f"{path} is not a valid gsph snapshot: " + "; ".join(problems))
     with h5py.File(path, "r") as f:
         attrs = json.loads(f["gsph"].attrs["attrs"])
-        ul = float(f["Units"].attrs["Unit length in cgs (U_L)"])
-        um = float(f["Units"].attrs["Unit mass in cgs (U_M)"])
-        ut = float(f["Units"].attrs["Unit time in cgs (U_t)"])
+        ul, um, ut = (float(np.ravel(f["Units"].attrs[k])[0]) for k in _UNIT_KEYS[:3])
     if int(attrs["dim"]) != 3:
         raise ValueError(f"{path} is a {attrs['dim']}D snapshot; yt treats SPH particles as 3D "
                          "(its density units would be wrong): use gsph.io.read instead")
