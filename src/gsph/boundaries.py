@@ -16,8 +16,10 @@ class Box:
 
     Parameters
     ----------
-    lo, hi : sequence of float
-        Lower and upper corners, one value per dimension (code units).
+    lo, hi : sequence of float, or Quantity
+        Lower and upper corners, one value per dimension: numbers in code units, or
+        astropy Quantities (lengths), converted to code units when the box joins a
+        :class:`gsph.Scene` (with the particles' unit system).
     periodic : bool or sequence of bool
         Periodic dimensions.
     walls : bool or sequence of bool
@@ -30,6 +32,12 @@ class Box:
     """
 
     def __init__(self, lo, hi, periodic=False, walls=False):
+        self.quantity = None
+        if hasattr(lo, "unit") or hasattr(hi, "unit"):
+            if not (hasattr(lo, "unit") and hasattr(hi, "unit")):
+                raise ValueError("give both lo and hi with units, or neither")
+            self.quantity = (lo, hi)
+            lo, hi = lo.value, hi.to_value(lo.unit)
         lo = np.atleast_1d(np.asarray(lo, dtype=float))
         hi = np.atleast_1d(np.asarray(hi, dtype=float))
         if lo.ndim != 1 or lo.shape != hi.shape or not 1 <= lo.size <= 3:
@@ -49,6 +57,14 @@ class Box:
         both = self.periodic & self.walls
         if both.any():
             raise ValueError(f"dimension {int(np.argmax(both))} cannot be both periodic and walled")
+
+    def in_units(self, units):
+        """This box in the code units of ``units`` (a new Box if it was given with units)."""
+        if self.quantity is None:
+            return self
+        lo, hi = (units.to_code(q, "length", name=n) for q, n in zip(self.quantity,
+                                                                     ("box lo", "box hi")))
+        return Box(lo, hi, periodic=self.periodic[:self.dim], walls=self.walls[:self.dim])
 
     def _flags(self, value, name):
         flags = np.zeros(3, dtype=bool)

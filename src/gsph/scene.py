@@ -41,6 +41,7 @@ class Scene:
             raise TypeError(f"particles must be a gsph.Particles, got {type(particles).__name__}")
         if not isinstance(box, Box):
             raise TypeError(f"box must be a gsph.Box, got {type(box).__name__}")
+        box = box.in_units(particles.units)
         if box.dim != particles.dim:
             raise ValueError(f"the box is {box.dim}D but the particles are {particles.dim}D")
         gamma = float(gamma)
