@@ -101,3 +101,51 @@ def test_hdf5_unit_attributes(tmp_path):
         assert f["PartType0/Density"].attrs["U_L exponent"] == -1.0  # 1D
     back = gsph.io.read(path)
     assert back["rho"].attrs["units"] == "solMass / pc"
+
+
+def test_temperature_input():
+    us = UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
+    p = gsph.Particles(pos=[1.0, 2.0] * u.pc, mass=[1.0, 1.0] * u.Msun,
+                       temperature=[10.0, 100.0] * u.K, mu=2.33, gamma=5 / 3, units=us)
+    expected = (const.k_B * 10 * u.K / (2 / 3 * 2.33 * const.m_p)).to(u.km**2 / u.s**2)
+    assert p.u[0].to(u.km**2 / u.s**2).value == pytest.approx(expected.value, rel=1e-12)
+    assert float(p.u[1] / p.u[0]) == pytest.approx(10.0, rel=1e-12)
+    with pytest.raises(ValueError, match="needs mu"):
+        gsph.Particles(pos=[1.0] * u.pc, mass=[1.0] * u.Msun, temperature=[10.0] * u.K,
+                       units=us)
+    with pytest.raises(ValueError, match="either u"):
+        gsph.Particles(pos=[1.0] * u.pc, mass=[1.0] * u.Msun, units=us)
+    with pytest.raises(ValueError, match="gamma = 1.4"):
+        gsph.Scene(p, gsph.Box([0.0] * u.pc, [3.0] * u.pc, periodic=True), gamma=1.4)
+
+
+def test_every_bad_particle_input_names_its_field():
+    us = UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
+    good = dict(pos=[[0.1, 0.2], [0.3, 0.4]] * u.pc, mass=[1.0, 1.0] * u.Msun,
+                u=[1.0, 1.0] * u.km**2 / u.s**2, units=us)
+    cases = [("pos", [[0.1, np.inf], [0.3, 0.4]] * u.pc, r"pos contains NaN or inf \(first bad index 0\)"),
+             ("vel", [[0.0, 0.0], [np.nan, 0.0]] * u.km / u.s, r"vel contains NaN or inf \(first bad index 1\)"),
+             ("mass", [1.0, -1.0] * u.Msun, r"mass\[1\]"),
+             ("u", [0.0, 1.0] * u.km**2 / u.s**2, r"u\[0\]"),
+             ("mass", [1.0, 1.0, 1.0] * u.Msun, "mass must be a number or have shape"),
+             ("vel", [[0.0, 0.0, 0.0]] * u.km / u.s, "vel must have the shape of pos"),
+             ("u", [1.0, 1.0] * u.s, "u must be a specific_energy"),
+             ("h", [1.0, 0.0] * u.pc, r"h\[1\]")]
+    for field, value, message in cases:
+        with pytest.raises(ValueError, match=message):
+            gsph.Particles(**dict(good, **{field: value}))
+    parts = gsph.Particles(**good)
+    with pytest.raises(ValueError, match="particle 1 .* outside"):
+        gsph.Scene(parts, gsph.Box([0, 0] * u.pc, [0.25, 1.0] * u.pc, walls=True))
+
+
+def test_diagnostics_carry_units():
+    us = UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
+    x = (np.arange(20) + 0.5) / 20
+    parts = gsph.Particles(pos=x * u.pc, mass=np.full(20, 0.05) * u.Msun,
+                           u=np.ones(20) * u.pc**2 / u.Myr**2, units=us)
+    sim = gsph.Simulation(gsph.Scene(parts, gsph.Box([0] * u.pc, [1] * u.pc, periodic=True)))
+    d = sim.diagnostics()
+    assert u.Unit(d["E_tot"].attrs["units"]).is_equivalent(u.erg)
+    assert u.Unit(d["momentum"].attrs["units"]).is_equivalent(u.g * u.cm / u.s)
+    assert u.Unit(d["time"].attrs["units"]).is_equivalent(u.s)

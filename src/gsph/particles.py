@@ -30,8 +30,16 @@ class Particles:
         Positions; d (1, 2 or 3) sets the dimension of the problem.
     mass : array_like or Quantity
         Particle masses (> 0); a scalar applies to all particles.
-    u : array_like or Quantity
-        Specific internal energy (> 0), e.g. in km^2/s^2.
+    u : array_like or Quantity, optional
+        Specific internal energy (> 0), e.g. in km^2/s^2. Give either ``u`` or
+        ``temperature``.
+    temperature : Quantity, optional
+        Gas temperature (> 0, in K); needs ``mu`` and ``gamma``: u = k_B T / ((gamma - 1)
+        mu m_p), with m_p the proton mass.
+    mu : float, optional
+        Mean molecular weight (e.g. 2.33 for molecular gas, 0.6 for ionised gas).
+    gamma : float, optional
+        Adiabatic index used to convert the temperature (the Scene must use the same).
     vel : array_like or Quantity, optional
         Velocities, same shape as ``pos`` (default zero).
     h : array_like or Quantity, optional
@@ -55,7 +63,8 @@ class Particles:
     (3, 1, (3, 3))
     """
 
-    def __init__(self, pos, mass, u, vel=None, h=None, ids=None, units=None):
+    def __init__(self, pos, mass, u=None, vel=None, h=None, ids=None, units=None,
+                 temperature=None, mu=None, gamma=None):
         units = UnitSystem() if units is None else units
         if not isinstance(units, UnitSystem):
             raise TypeError(f"units must be a gsph.UnitSystem, got {type(units).__name__}")
@@ -79,6 +88,12 @@ class Particles:
                 raise ValueError(f"vel must have the shape of pos {(n, dim)}, got {vel.shape}")
             a.vel[:, :dim] = vel
         a.mass = self._positive("mass", mass)
+        self.gamma = None
+        if (u is None) == (temperature is None):
+            raise ValueError("give either u (specific internal energy) or temperature")
+        if temperature is not None:
+            u = self._energy_from_temperature(temperature, mu, gamma)
+            self.gamma = float(gamma)
         a.u = self._positive("u", u)
         a.h = None if h is None else self._positive("h", h)
         a.ids = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids).astype(np.int64)
@@ -87,6 +102,26 @@ class Particles:
         if len(np.unique(a.ids)) != n:
             raise ValueError("ids must be unique")
         self.arrays = a
+
+    def _energy_from_temperature(self, temperature, mu, gamma):
+        import astropy.constants as const
+        import astropy.units as au
+
+        if mu is None or gamma is None:
+            raise ValueError("temperature needs mu (mean molecular weight) and gamma")
+        if not (float(mu) > 0 and float(gamma) > 1):
+            raise ValueError(f"need mu > 0 and gamma > 1, got mu={mu!r}, gamma={gamma!r}")
+        if not hasattr(temperature, "unit"):
+            raise ValueError("temperature must be an astropy Quantity in K")
+        t = np.asarray(temperature.to_value(au.K, equivalencies=au.temperature()), dtype=float)
+        if t.size and (not np.all(np.isfinite(t)) or np.any(t <= 0)):
+            bad = ~(np.isfinite(np.atleast_1d(t)) & (np.atleast_1d(t) > 0))
+            raise ValueError(f"temperature must be positive and finite (first bad index "
+                             f"{_first_bad(bad)})")
+        eps = const.k_B * t * au.K / ((float(gamma) - 1.0) * float(mu) * const.m_p)
+        if self.units.dimensionless:
+            raise ValueError("temperature needs a unit system with units (gsph.UnitSystem)")
+        return eps.to(au.km**2 / au.s**2)
 
     @classmethod
     def from_arrays(cls, pos, vel, mass, u, h, ids, dim, units=None):

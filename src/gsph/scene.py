@@ -48,6 +48,9 @@ class Scene:
         if not (np.isfinite(gamma) and gamma > 1.0):
             raise ValueError(f"gamma must be a number > 1, got {gamma!r}")
         pos = particles.arrays.pos
+        if particles.gamma is not None and abs(particles.gamma - gamma) > 1e-12 * gamma:
+            raise ValueError(f"the particles' temperatures were converted with gamma = "
+                             f"{particles.gamma}, but the scene uses gamma = {gamma}")
         inside = box.contains(pos)
         if not inside.all():
             i = int(np.flatnonzero(~inside)[0])

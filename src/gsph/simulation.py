@@ -434,12 +434,15 @@ class Simulation:
              "E_th": ("time", np.array([r[6] for r in h])),
              "E_tot": ("time", np.array([r[7] for r in h]))},
             coords={"time": t, "xyz": ["x", "y", "z"]})
-        long = {"step": "step number", "dt": "time step that ended here",
-                "mass": "total mass", "momentum": "total momentum",
-                "E_kin": "kinetic energy", "E_th": "thermal energy",
-                "E_tot": "total energy"}
-        for k, v in long.items():
-            ds[k].attrs["long_name"] = v
+        kinds = {"step": ("dimensionless", "step number"),
+                 "dt": ("time", "time step that ended here"),
+                 "mass": ("mass", "total mass"), "momentum": ("momentum", "total momentum"),
+                 "E_kin": ("energy", "kinetic energy"), "E_th": ("energy", "thermal energy"),
+                 "E_tot": ("energy", "total energy")}
+        for k, (kind, long_name) in kinds.items():
+            ds[k].attrs.update(long_name=long_name, units=self.units.unit_string(kind))
+        ds["time"].attrs.update(long_name="time", units=self.units.unit_string("time"))
+        ds.attrs["unit_system"] = json.dumps(self.units.config())
         return ds
 
     def snapshot(self):
