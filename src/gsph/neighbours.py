@@ -1,25 +1,32 @@
 """Cell-list neighbour search for SPH particle pairs.
 
-The search finds every unordered pair ``{a, b}`` with
+`find_pairs` finds every unordered pair ``{a, b}`` with
 ``r_ab < max(reach_a, reach_b)`` (minimum image in periodic dimensions),
 each pair exactly once, and returns it both as a flat pair list and as a
-per-particle CSR structure.
+per-particle CSR view.
 
 Strategy
 --------
 Particles are split into *reach levels*: level ``k`` holds the particles
 with ``2**k <= reach / min(reach) < 2**(k+1)`` (empty levels are dropped).
-Each level has its own uniform cell grid, sized from the largest reach in
-that level and capped at ``O(number of particles in the level)`` cells.
-A pair of two particles in the same level is found by its larger-reach
-member (ties: smaller index), which scans its own level within its own
-reach.  A pair spanning two levels is found by the smaller-reach member,
-which scans each higher level within that level's largest reach.  So no
-particle ever scans a grid whose cells are much smaller than its search
-radius, and very unequal reach costs only a few extra grid lookups.
+Each level has its own cell grid (cell size about ``rmax / _SUBDIV[dim]``,
+``rmax`` the largest reach in the level, at most ``2 * n_level`` cells),
+and particles are counting-sorted by (level, cell), so a row of cells is
+one contiguous range of candidates.
 
-All kernels are deterministic: parallel loops only run a count pass and a
-fill pass into pre-computed, disjoint output slots.
+* A pair spanning two levels is found by the smaller-reach member, which
+  scans each higher level within that level's ``rmax``.  No particle scans
+  a grid with cells much smaller than its search radius, so very unequal
+  reach costs only a few extra cell rows per level.
+* A pair within one level is found either by its larger-reach member
+  (ties: smaller sorted slot) scanning its own reach, or, in levels with
+  nearly uniform reach, by the member with the smaller sorted slot scanning
+  the later half of the candidates within ``rmax`` (half the work).
+
+Determinism: every particle's search is independent; the parallel count
+pass, the serial prefix sum and the parallel fill pass write disjoint slots,
+and the CSR view is a stable transposition, so all outputs are bitwise
+identical for any thread count.
 """
 
 import math
@@ -27,13 +34,19 @@ import math
 import numba as nb
 import numpy as np
 
+from ._jit import hot_loop
+
 __all__ = ["PairList", "find_pairs"]
 
 # Cells per largest reach of a level, by dimension (tuning constants).
-_SUBDIV = {1: 2.0, 2: 2.0, 3: 2.0}
+_SUBDIV = {1: 2.0, 2: 1.0, 3: 1.25}
 # At most this many cells per particle of a level (plus a small floor).
 _CELLS_PER_PARTICLE = 2
 _MIN_CELLS = 64
+# Most pair-list chunks (parallel tasks) when building the CSR view.
+_MAX_CSR_CHUNKS = 16
+# Candidates per chunk in the fill pass.
+_CHUNK = 256
 
 
 class PairList:
@@ -42,8 +55,9 @@ class PairList:
     Attributes
     ----------
     i, j : ndarray of int64, shape (P,)
-        Pair members.  Pairs are ordered by ``i`` ascending (``i`` is the
-        particle whose search found the pair; it carries no other meaning).
+        Pair members (``i`` is the particle whose search found the pair; it
+        carries no other meaning).  Pairs are grouped by ``i``, the groups in
+        a deterministic spatial (cell) order.
     dx : ndarray of float64, shape (P, 3)
         ``pos[i] - pos[j]`` with the minimum image in periodic dimensions;
         columns beyond ``dim`` are zero.
@@ -57,13 +71,47 @@ class PairList:
     sign : ndarray of float64, shape (2P,)
         ``+1.0`` if the row particle is ``i`` of the pair, ``-1.0`` if it is
         ``j``, so ``sign * dx[pair] == pos[row] - pos[other]`` (minimum image).
+
+    Notes
+    -----
+    The CSR arrays (``48 * P`` bytes) are built on first access of any of
+    `offsets`, `pair`, `other` or `sign`, so pair-only callers never pay for
+    them.  The result is the same whenever it is built.
     """
 
-    __slots__ = ("i", "j", "dx", "r", "offsets", "pair", "other", "sign")
+    __slots__ = ("i", "j", "dx", "r", "_n", "_poff", "_order", "_csr")
 
-    def __init__(self, i, j, dx, r, offsets, pair, other, sign):
+    def __init__(self, i, j, dx, r, n, poff, order):
         self.i, self.j, self.dx, self.r = i, j, dx, r
-        self.offsets, self.pair, self.other, self.sign = offsets, pair, other, sign
+        self._n, self._poff, self._order = n, poff, order
+        self._csr = None
+
+    def _csr_arrays(self):
+        """The CSR arrays ``(offsets, pair, other, sign)``, built once."""
+        if self._csr is None:
+            self._csr = _make_csr(self.i, self.j, self._poff, self._order, self._n)
+            self._poff = self._order = None
+        return self._csr
+
+    @property
+    def offsets(self):
+        """ndarray of int64, shape (N + 1,): CSR row offsets."""
+        return self._csr_arrays()[0]
+
+    @property
+    def pair(self):
+        """ndarray of int64, shape (2P,): pair index of each CSR entry."""
+        return self._csr_arrays()[1]
+
+    @property
+    def other(self):
+        """ndarray of int64, shape (2P,): the other particle of each entry."""
+        return self._csr_arrays()[2]
+
+    @property
+    def sign(self):
+        """ndarray of float64, shape (2P,): +1 if the row particle is ``i``."""
+        return self._csr_arrays()[3]
 
     @property
     def n_pairs(self):
@@ -71,16 +119,20 @@ class PairList:
         return int(self.i.shape[0])
 
     def neighbour_counts(self):
-        """Return the number of pairs of each particle.
+        """Return the number of pairs of each particle (``np.diff(offsets)``).
 
         Returns
         -------
         ndarray of int64, shape (N,)
         """
-        return np.diff(self.offsets)
+        if self._csr is not None:
+            return np.diff(self._csr[0])
+        counts = np.bincount(self.i, minlength=self._n)
+        counts += np.bincount(self.j, minlength=self._n)
+        return counts.astype(np.int64, copy=False)
 
     def __repr__(self):
-        return f"PairList(n_particles={self.offsets.shape[0] - 1}, n_pairs={self.n_pairs})"
+        return f"PairList(n_particles={self._n}, n_pairs={self.n_pairs})"
 
 
 # --------------------------------------------------------------------------
@@ -164,89 +216,123 @@ def _image(d, w, h):
     return d - (w if d > h else 0.0) + (w if d < -h else 0.0)
 
 
-@nb.njit(cache=True)
-def _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half):
-    """Count candidates ``s0:s1`` closer than their own reach."""
-    c = 0
-    for s in range(s0, s1):
-        d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
-        d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
-        d2 = _image(x2 - sp4[s, 2], wrap[2], half[2])
-        c += math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < sp4[s, 3]
-    return c
-
-
-@nb.njit(cache=True)
-def _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half):
-    """Count same-level candidates ``s0:s1`` owned by the finder."""
-    c = 0
-    for s in range(s0, s1):
-        d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
-        d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
-        d2 = _image(x2 - sp4[s, 2], wrap[2], half[2])
-        ra = sp4[s, 3]
-        c += (math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < rb) & (
-            (ra < rb) | ((ra == rb) & (s > t)))
-    return c
-
-
-@nb.njit(cache=True)
-def _fill_run(s0, s1, t, x0, x1, x2, rb, gather, sp4, sidx, wrap, half, k, kend,
-              oj, odx, orr):
-    """Write the accepted candidates of ``s0:s1`` from slot ``k`` (branch-free:
-    every candidate is written, and the slot only advances when accepted)."""
-    for s in range(s0, s1):
-        d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
-        d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
-        d2 = _image(x2 - sp4[s, 2], wrap[2], half[2])
-        r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        ra = sp4[s, 3]
-        if gather:
-            ok = r < ra
-        else:
-            ok = (r < rb) & ((ra < rb) | ((ra == rb) & (s > t)))
-        if k < kend:
-            oj[k] = sidx[s]
-            odx[k, 0] = d0
-            odx[k, 1] = d1
-            odx[k, 2] = d2
-            orr[k] = r
-        k += ok
-    return k
+# Search modes of a finder in one level (see `_search_one`).
+_OWN = 0      # own level: find the pairs where the finder has the larger reach
+_GATHER = 1   # higher level: find the pairs whose other member reaches the finder
+_HALF = 2     # own level, half-space: find the pairs with later sorted slots
 
 
 @nb.njit(cache=True, inline="always")
-def _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real, sp4, sidx,
-              wrap, half, write, k, kend, oj, odx, orr):
-    """Test sorted candidates ``s0:s1`` against the finder at sorted slot ``t``.
+def _accept(mode, r, ra, rb, q, qt):
+    """Pair rule for candidate ``q`` (reach `ra`) of a finder with reach `rb`."""
+    if mode == _GATHER:
+        return r < ra
+    if mode == _HALF:
+        return r < max(ra, rb)
+    return (r < rb) & ((ra < rb) | ((ra == rb) & (q > qt)))
 
-    Returns the updated pair counter ``k``; writes pairs if `write`.
-    Same-level pairs belong to the larger reach (ties: smaller sorted slot);
-    cross-level pairs are found by the smaller reach (`gather`).
+
+# The candidate loops below run over slices (indices provably >= 0), which
+# lets LLVM vectorise them with contiguous loads.
+
+
+@nb.njit(cache=True)
+def _count_gather(x0, x1, x2, ax, ay, az, ah, w0, w1, w2, h0, h1, h2):
+    """Count candidates closer than their own reach."""
+    c = 0
+    for q in range(ax.shape[0]):
+        d0 = _image(x0 - ax[q], w0, h0)
+        d1 = _image(x1 - ay[q], w1, h1)
+        d2 = _image(x2 - az[q], w2, h2)
+        c += math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < ah[q]
+    return c
+
+
+@nb.njit(cache=True)
+def _count_half(x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h2):
+    """Count candidates closer than the larger of the two reaches."""
+    c = 0
+    for q in range(ax.shape[0]):
+        d0 = _image(x0 - ax[q], w0, h0)
+        d1 = _image(x1 - ay[q], w1, h1)
+        d2 = _image(x2 - az[q], w2, h2)
+        c += math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < max(ah[q], rb)
+    return c
+
+
+@nb.njit(cache=True)
+def _count_own(qt, x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h2):
+    """Count same-level candidates owned by the finder (ties: ``q > qt``)."""
+    c = 0
+    for q in range(ax.shape[0]):
+        d0 = _image(x0 - ax[q], w0, h0)
+        d1 = _image(x1 - ay[q], w1, h1)
+        d2 = _image(x2 - az[q], w2, h2)
+        ra = ah[q]
+        c += (math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) < rb) & (
+            (ra < rb) | ((ra == rb) & (q > qt)))
+    return c
+
+
+@nb.njit(cache=True)
+def _accept_mask(mode, qt, x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h2,
+                 okb):
+    """``okb[q] = candidate q is accepted`` (vectorisable)."""
+    for q in range(ax.shape[0]):
+        d0 = _image(x0 - ax[q], w0, h0)
+        d1 = _image(x1 - ay[q], w1, h1)
+        d2 = _image(x2 - az[q], w2, h2)
+        okb[q] = _accept(mode, math.sqrt(d0 * d0 + d1 * d1 + d2 * d2), ah[q], rb, q,
+                         qt)
+
+
+@nb.njit(cache=True)
+def _fill_run(k, kend, mode, qt, x0, x1, x2, rb, ax, ay, az, ah, ai, w0, w1, w2, h0,
+              h1, h2, okb, sel, oj, odx, orr):
+    """Write the accepted candidates from pair slot ``k``; return the new k.
+
+    Works in chunks of ``len(okb)``: a vectorised accept mask, a branch-free
+    compaction into `sel`, then the writes for the accepted candidates only
+    (never at or beyond `kend`).
     """
-    if not ghost_b:
-        if write:
-            return _fill_run(s0, s1, t, x0, x1, x2, rb, gather, sp4, sidx, wrap, half,
-                             k, kend, oj, odx, orr)
-        if gather:
-            return k + _count_gather(s0, s1, x0, x1, x2, sp4, wrap, half)
-        return k + _count_scatter(s0, s1, t, x0, x1, x2, rb, sp4, wrap, half)
-    # Ghost finder: real candidates only.
-    for s in range(s0, s1):
-        if sidx[s] >= n_real:
+    m = ax.shape[0]
+    ch = okb.shape[0]
+    for c0 in range(0, m, ch):
+        c1 = min(c0 + ch, m)
+        _accept_mask(mode, qt - c0, x0, x1, x2, rb, ax[c0:c1], ay[c0:c1], az[c0:c1],
+                     ah[c0:c1], w0, w1, w2, h0, h1, h2, okb)
+        na = 0
+        for q in range(c1 - c0):
+            sel[na] = c0 + q
+            na += okb[q]
+        for e in range(min(na, kend - k)):
+            q = sel[e]
+            d0 = _image(x0 - ax[q], w0, h0)
+            d1 = _image(x1 - ay[q], w1, h1)
+            d2 = _image(x2 - az[q], w2, h2)
+            oj[k + e] = ai[q]
+            odx[k + e, 0] = d0
+            odx[k + e, 1] = d1
+            odx[k + e, 2] = d2
+            orr[k + e] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        k += na  # counts past kend too, so a disagreement is detected
+    return k
+
+
+@nb.njit(cache=True)
+def _ghost_run(write, k, kend, mode, qt, n_real, x0, x1, x2, rb, ax, ay, az, ah, ai,
+               w0, w1, w2, h0, h1, h2, oj, odx, orr):
+    """Count or fill loop for a ghost finder (real candidates only)."""
+    for q in range(ax.shape[0]):
+        if ai[q] >= n_real:
             continue
-        d0 = _image(x0 - sp4[s, 0], wrap[0], half[0])
-        d1 = _image(x1 - sp4[s, 1], wrap[1], half[1])
-        d2 = _image(x2 - sp4[s, 2], wrap[2], half[2])
+        d0 = _image(x0 - ax[q], w0, h0)
+        d1 = _image(x1 - ay[q], w1, h1)
+        d2 = _image(x2 - az[q], w2, h2)
         r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        ra = sp4[s, 3]
-        if gather:
-            ok = r < ra
-        else:
-            ok = (r < rb) & ((ra < rb) | ((ra == rb) & (s > t)))
-        if ok:
-            if write:
-                oj[k] = sidx[s]
+        if _accept(mode, r, ah[q], rb, q, qt):
+            if write and k < kend:
+                oj[k] = ai[q]
                 odx[k, 0] = d0
                 odx[k, 1] = d1
                 odx[k, 2] = d2
@@ -255,25 +341,70 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real, sp4, sidx,
     return k
 
 
+@nb.njit(cache=True, inline="always")
+def _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real, sx, sy, sz, sh,
+              sidx, wrap, half, write, k, kend, okb, sel, oj, odx, orr):
+    """Test sorted candidates ``s0:s1`` against the finder at sorted slot ``t``.
+
+    Returns the updated pair counter ``k``; writes pairs if `write`.
+    """
+    ax = sx[s0:s1]
+    ay = sy[s0:s1]
+    az = sz[s0:s1]
+    ah = sh[s0:s1]
+    qt = t - s0
+    w0, w1, w2 = wrap[0], wrap[1], wrap[2]
+    h0, h1, h2 = half[0], half[1], half[2]
+    if ghost_b:
+        return _ghost_run(write, k, kend, mode, qt, n_real, x0, x1, x2, rb, ax, ay, az,
+                          ah, sidx[s0:s1], w0, w1, w2, h0, h1, h2, oj, odx, orr)
+    if write:
+        return _fill_run(k, kend, mode, qt, x0, x1, x2, rb, ax, ay, az, ah,
+                         sidx[s0:s1], w0, w1, w2, h0, h1, h2, okb, sel, oj, odx, orr)
+    if mode == _GATHER:
+        return k + _count_gather(x0, x1, x2, ax, ay, az, ah, w0, w1, w2, h0, h1, h2)
+    if mode == _HALF:
+        return k + _count_half(x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h2)
+    return k + _count_own(qt, x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h2)
+
+
 @nb.njit(cache=True)
-def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, uniform, slack, oj, odx, orr):
+def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half,
+                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, okb, sel, oj,
+                odx, orr):
     """All pairs found by the particle in sorted slot ``t``.
 
-    Returns the pair counter after the search, starting from `k`.
+    Returns the pair counter after the search, starting from `k`; when
+    `write`, pairs go to slots ``k:kend``.
     """
     b = sidx[t]
-    x0 = sp4[t, 0]
-    x1 = sp4[t, 1]
-    x2 = sp4[t, 2]
-    rb = sp4[t, 3]
+    sx = sp[0]
+    sy = sp[1]
+    sz = sp[2]
+    sh = sp[3]
+    x0 = sx[t]
+    x1 = sy[t]
+    x2 = sz[t]
+    rb = sh[t]
     lb = slev[t]
     ghost_b = b >= n_real
     for lv in range(lb, rmax.shape[0]):
-        gather = lv != lb
-        rad = rmax[lv] if gather else rb
-        # Candidates of a uniform-reach level in earlier slots own the pair.
-        smin = t + 1 if (not gather and uniform[lv]) else 0
+        # Which pairs this finder is responsible for, and how far it looks:
+        # a pair of two levels is found by the smaller reach (it looks as far
+        # as the largest reach of the other level); a pair within one level
+        # by the larger reach (ties: smaller sorted slot), or, in half-space
+        # levels (nearly uniform reach), by the smaller sorted slot.
+        smin = 0
+        if lv != lb:
+            mode = _GATHER
+            rad = rmax[lv]
+        elif halfsp[lv]:
+            mode = _HALF
+            rad = rmax[lv]
+            smin = t + 1
+        else:
+            mode = _OWN
+            rad = rb
         rs = rad * (1.0 + 1e-9) + slack
         rs2 = rs * rs
         nx = ncell[lv, 0]
@@ -290,7 +421,7 @@ def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, hal
             gz2 = gz * gz
             if gz2 > rs2:
                 continue
-            czw = cz % nz
+            czw = cz + nz if cz < 0 else (cz - nz if cz >= nz else cz)
             for cy in range(y0, y1 + 1):
                 gy = 0.0
                 if not yfull:
@@ -298,7 +429,8 @@ def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, hal
                 rem = rs2 - gz2 - gy * gy
                 if rem < 0.0:
                     continue
-                row = base + (czw * ny + cy % ny) * nx
+                cyw = cy + ny if cy < 0 else (cy - ny if cy >= ny else cy)
+                row = base + (czw * ny + cyw) * nx
                 if xfull:
                     c0 = 0
                     c1 = nx - 1
@@ -307,38 +439,40 @@ def _search_one(t, write, k, kend, sp4, sidx, slev, n_real, start, lo, wrap, hal
                                             per[0])
                 # A periodic run that crosses the box edge is split in two.
                 if c0 < 0:
-                    s1 = start[row + nx]
                     s0 = max(start[row + c0 + nx], smin)
+                    s1 = start[row + nx]
                     if s0 < s1:
-                        k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b,
-                                      n_real, sp4, sidx, wrap, half, write, k, kend,
-                                      oj, odx, orr)
+                        k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b,
+                                      n_real, sx, sy, sz, sh, sidx, wrap, half, write,
+                                      k, kend, okb, sel, oj, odx, orr)
                     c0 = 0
                 elif c1 >= nx:
-                    s1 = start[row + c1 - nx + 1]
                     s0 = max(start[row], smin)
+                    s1 = start[row + c1 - nx + 1]
                     if s0 < s1:
-                        k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b,
-                                      n_real, sp4, sidx, wrap, half, write, k, kend,
-                                      oj, odx, orr)
+                        k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b,
+                                      n_real, sx, sy, sz, sh, sidx, wrap, half, write,
+                                      k, kend, okb, sel, oj, odx, orr)
                     c1 = nx - 1
-                s1 = start[row + c1 + 1]
                 s0 = max(start[row + c0], smin)
+                s1 = start[row + c1 + 1]
                 if s0 < s1:
-                    k = _scan_run(s0, s1, t, x0, x1, x2, rb, gather, ghost_b, n_real,
-                                  sp4, sidx, wrap, half, write, k, kend, oj, odx, orr)
+                    k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real,
+                                  sx, sy, sz, sh, sidx, wrap, half, write, k, kend,
+                                  okb, sel, oj, odx, orr)
     return k
 
 
-@nb.njit(cache=True, parallel=True)
-def _count_pairs(blocks, bsize, sp4, sidx, slev, n_real, start, lo, wrap, half, per,
-                 ncell, inv, csz, cell_base, rmax, uniform, slack):
+@hot_loop
+def _count_pairs(blocks, bsize, sp, sidx, slev, n_real, start, lo, wrap, half, per,
+                 ncell, inv, csz, cell_base, rmax, halfsp, slack):
     """Number of pairs found by each sorted slot (count pass).
 
     Slots are processed in blocks of `bsize`, visited in the scattered order
     `blocks` so that the static thread partition stays load-balanced.
     """
-    n = sp4.shape[0]
+    n = sp.shape[1]
+    db = np.empty(0, np.int64)
     di = np.empty(0, np.int64)
     dx = np.empty((0, 3))
     dr = np.empty(0)
@@ -346,88 +480,90 @@ def _count_pairs(blocks, bsize, sp4, sidx, slev, n_real, start, lo, wrap, half, 
     for q in nb.prange(blocks.shape[0]):
         t0 = blocks[q] * bsize
         for t in range(t0, min(t0 + bsize, n)):
-            counts[t] = _search_one(t, False, 0, 0, sp4, sidx, slev, n_real, start, lo,
+            counts[t] = _search_one(t, False, 0, 0, sp, sidx, slev, n_real, start, lo,
                                     wrap, half, per, ncell, inv, csz, cell_base, rmax,
-                                    uniform, slack, di, dx, dr)
+                                    halfsp, slack, db, di, di, dx, dr)
     return counts
 
 
-@nb.njit(cache=True, parallel=True)
-def _fill_pairs(blocks, bsize, poff, sp4, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, uniform, slack, oi, oj, odx,
+@hot_loop
+def _fill_pairs(blocks, bsize, poff, sp, sidx, slev, n_real, start, lo, wrap, half,
+                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, oi, oj, odx,
                 orr):
-    """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``."""
-    n = sp4.shape[0]
+    """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``.
+
+    Returns the number of slots whose fill disagreed with the count pass
+    (always 0 unless something is badly wrong; then the caller raises).
+    """
+    n = sp.shape[1]
+    bad = np.zeros(blocks.shape[0], np.int64)
     for q in nb.prange(blocks.shape[0]):
+        okb = np.empty(_CHUNK, np.int64)
+        sel = np.empty(_CHUNK, np.int64)
         t0 = blocks[q] * bsize
         for t in range(t0, min(t0 + bsize, n)):
-            _search_one(t, True, poff[t], poff[t + 1], sp4, sidx, slev, n_real, start,
-                        lo, wrap, half, per, ncell, inv, csz, cell_base, rmax, uniform,
-                        slack, oj, odx, orr)
+            k = _search_one(t, True, poff[t], poff[t + 1], sp, sidx, slev, n_real,
+                            start, lo, wrap, half, per, ncell, inv, csz, cell_base,
+                            rmax, halfsp, slack, okb, sel, oj, odx, orr)
+            if k != poff[t + 1]:
+                bad[q] += 1
             b = sidx[t]
             for k in range(poff[t], poff[t + 1]):
                 oi[k] = b
+    return bad.sum()
 
 
 @nb.njit(cache=True, parallel=True)
-def _build_csr(oi, oj, poff, sidx, nchunk, rows_per, nbuck, pair, other, sign):
-    """Per-particle CSR rows, each sorted by pair index.
+def _build_csr(oi, oj, poff, sidx, nchunk, pair, other, sign):
+    """Per-particle CSR rows, each sorted by pair index; returns the offsets.
 
-    Row ``x`` holds the pairs with ``j == x`` found before its own block,
-    then its own block (``i == x``, contiguous in pair order), then the
-    remaining ``j == x`` pairs.  The ``j`` entries are first partitioned by
-    row bucket (stable, in pair order), then each bucket of rows is filled
-    by one thread, so the result does not depend on the thread count.
+    Pairs are grouped by the sorted slot of ``i``.  Row ``x`` holds the
+    pairs with ``j == x`` found before its own block, then its own block
+    (``i == x``, contiguous in pair order), then the remaining ``j == x``
+    pairs.  The pair list is cut into `nchunk` contiguous chunks; per-chunk
+    row counts give every ``j`` entry its final position, so the result does
+    not depend on `nchunk` or on the thread count.
     """
     n = sidx.shape[0]
     npair = oi.shape[0]
-    csize = (npair + nchunk - 1) // nchunk
-    # A: per-chunk bucket histogram.
-    hist = np.zeros((nchunk, nbuck), np.int64)
-    for c in nb.prange(nchunk):
-        for p in range(c * csize, min((c + 1) * csize, npair)):
-            hist[c, oj[p] // rows_per] += 1
-    # B: staging offsets, bucket-major then chunk (keeps pair order).
-    bstart = np.zeros(nbuck + 1, np.int64)
-    acc = 0
-    for k in range(nbuck):
-        bstart[k] = acc
-        for c in range(nchunk):
-            h = hist[c, k]
-            hist[c, k] = acc
-            acc += h
-    bstart[nbuck] = acc
-    # C: stage the j-side entries by bucket.
-    st_p = np.empty(npair, np.int64)
-    st_x = np.empty(npair, np.int64)
-    st_o = np.empty(npair, np.int64)
-    for c in nb.prange(nchunk):
-        for p in range(c * csize, min((c + 1) * csize, npair)):
-            x = oj[p]
-            k = x // rows_per
-            q = hist[c, k]
-            hist[c, k] = q + 1
-            st_p[q] = p
-            st_x[q] = x
-            st_o[q] = oi[p]
-    # D: per-row j-degree and the number of j entries before the own block.
+    csize = max(1, (npair + nchunk - 1) // nchunk)
     slot_of = np.empty(n, np.int64)
-    for t in nb.prange(n):
+    for t in range(n):
         slot_of[sidx[t]] = t
-    degj = np.zeros(n, np.int64)
-    before = np.zeros(n, np.int64)
-    for k in nb.prange(nbuck):
-        for q in range(bstart[k], bstart[k + 1]):
-            x = st_x[q]
-            degj[x] += 1
-            if st_p[q] < poff[slot_of[x]]:
-                before[x] += 1
+    # Per-chunk j-counts of every row; `mixed[x]`: j entries before the own
+    # block of x within the one chunk that contains the block's start.
+    cnt = np.zeros((nchunk, n), np.int32)
+    mixed = np.zeros(n, np.int64)
+    for c in nb.prange(nchunk):
+        p0 = c * csize
+        p1 = min(p0 + csize, npair)
+        for p in range(p0, p1):
+            x = oj[p]
+            cnt[c, x] += 1
+            bx = poff[slot_of[x]]
+            if p < bx and bx // csize == c:
+                mixed[x] += 1
+    # Row offsets, chunk bases (exclusive prefix over chunks) and `before`.
+    deg = np.empty(n, np.int64)
+    before = np.empty(n, np.int64)
+    for x in nb.prange(n):
+        t = slot_of[x]
+        cb = poff[t] // csize
+        acc = 0
+        bef = mixed[x]
+        for c in range(nchunk):
+            if c < cb:
+                bef += cnt[c, x]
+            h = cnt[c, x]
+            cnt[c, x] = acc
+            acc += h
+        deg[x] = acc + poff[t + 1] - poff[t]
+        before[x] = bef
     offsets = np.empty(n + 1, np.int64)
     offsets[0] = 0
     for x in range(n):
-        t = slot_of[x]
-        offsets[x + 1] = offsets[x] + degj[x] + poff[t + 1] - poff[t]
-    # E: own blocks (sign +1), contiguous.
+        offsets[x + 1] = offsets[x] + deg[x]
+    # Own blocks (sign +1), contiguous.
     for t in nb.prange(n):
         x = sidx[t]
         q = offsets[x] + before[x]
@@ -436,26 +572,46 @@ def _build_csr(oi, oj, poff, sidx, nchunk, rows_per, nbuck, pair, other, sign):
             other[q] = oj[p]
             sign[q] = 1.0
             q += 1
-    # F: j-side entries (sign -1), one bucket of rows per thread.
-    for k in nb.prange(nbuck):
-        for q in range(bstart[k], bstart[k + 1]):
-            x = st_x[q]
-            r = degj[x] - 1 if False else 0
-            r = offsets[x] + (before[x] - 0)
-            # cursor kept in `before`-relative form below
-        for x in range(k * rows_per, min((k + 1) * rows_per, n)):
-            degj[x] = 0
-        for q in range(bstart[k], bstart[k + 1]):
-            x = st_x[q]
-            r = degj[x]
-            degj[x] = r + 1
+    # j entries (sign -1), in pair order within each chunk.
+    for c in nb.prange(nchunk):
+        for p in range(c * csize, min((c + 1) * csize, npair)):
+            x = oj[p]
+            r = cnt[c, x]
+            cnt[c, x] = r + 1
             t = slot_of[x]
-            w = offsets[x] + r
-            if r >= before[x]:
-                w += poff[t + 1] - poff[t]
-            pair[w] = st_p[q]
-            other[w] = st_o[q]
-            sign[w] = -1.0
+            q = offsets[x] + r
+            if p >= poff[t]:
+                q += poff[t + 1] - poff[t]
+            pair[q] = p
+            other[q] = oi[p]
+            sign[q] = -1.0
+    return offsets
+
+
+@nb.njit(cache=True)
+def _build_csr_serial(oi, oj, n, pair, other, sign):
+    """Serial equivalent of `_build_csr` (one pass; faster on one thread)."""
+    npair = oi.shape[0]
+    offsets = np.zeros(n + 1, np.int64)
+    for p in range(npair):
+        offsets[oi[p] + 1] += 1
+        offsets[oj[p] + 1] += 1
+    for a in range(n):
+        offsets[a + 1] += offsets[a]
+    cursor = offsets[:-1].copy()
+    for p in range(npair):
+        a = oi[p]
+        b = oj[p]
+        q = cursor[a]
+        pair[q] = p
+        other[q] = b
+        sign[q] = 1.0
+        cursor[a] = q + 1
+        q = cursor[b]
+        pair[q] = p
+        other[q] = a
+        sign[q] = -1.0
+        cursor[b] = q + 1
     return offsets
 
 
@@ -465,10 +621,12 @@ def _build_csr(oi, oj, poff, sidx, nchunk, rows_per, nbuck, pair, other, sign):
 
 
 def _first_bad(mask):
+    """Index of the first True entry of `mask`."""
     return int(np.flatnonzero(mask)[0])
 
 
 def _validate(pos, reach, dim, lo, hi, periodic, n_real):
+    """Check and convert the arguments of `find_pairs` (raises ValueError)."""
     if isinstance(dim, (bool, np.bool_)) or not isinstance(dim, (int, np.integer)) \
             or dim not in (1, 2, 3):
         raise ValueError(f"dim must be 1, 2 or 3, got {dim!r}")
@@ -483,20 +641,26 @@ def _validate(pos, reach, dim, lo, hi, periodic, n_real):
         pos = np.ascontiguousarray(pos, dtype=np.float64)
         reach = np.ascontiguousarray(reach, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"pos and reach must be convertible to float64: {exc}") from None
+        raise ValueError(f"pos and reach must be convertible to float64: {exc}") \
+            from None
     if reach.shape != (n,):
         raise ValueError(f"reach must have shape ({n},), got {reach.shape}")
     bad = ~np.isfinite(pos[:, :dim]).all(axis=1)
     if bad.any():
-        raise ValueError(f"pos has a non-finite value at particle index {_first_bad(bad)}")
+        raise ValueError("pos has a non-finite value at particle index "
+                         f"{_first_bad(bad)}")
     bad = ~np.isfinite(reach)
     if bad.any():
-        raise ValueError(f"reach has a non-finite value at particle index {_first_bad(bad)}")
+        raise ValueError("reach has a non-finite value at particle index "
+                         f"{_first_bad(bad)}")
     bad = reach <= 0.0
     if bad.any():
         raise ValueError(f"reach must be > 0; reach[{_first_bad(bad)}] = "
                          f"{reach[_first_bad(bad)]!r}")
-    per = tuple(bool(p) for p in periodic)
+    try:
+        per = tuple(bool(p) for p in periodic)
+    except TypeError:
+        per = ()
     if len(per) != 3:
         raise ValueError(f"periodic must hold 3 booleans, got {periodic!r}")
     per = per[:dim] + (False,) * (3 - dim)
@@ -535,8 +699,8 @@ def _validate(pos, reach, dim, lo, hi, periodic, n_real):
                                  f"{half!r} in dimension {d}")
     if n_real is None:
         n_real = n
-    elif isinstance(n_real, (bool, np.bool_)) or not isinstance(n_real, (int, np.integer)) \
-            or not 0 <= n_real <= n:
+    elif (isinstance(n_real, (bool, np.bool_))
+          or not isinstance(n_real, (int, np.integer)) or not 0 <= n_real <= n):
         raise ValueError(f"n_real must be an integer in [0, {n}], got {n_real!r}")
     return pos, reach, dim, lo, hi, per, int(n_real)
 
@@ -550,18 +714,24 @@ def _scattered_blocks(nblk):
 
 
 def _level_grids(reach, dim, boxl):
-    """Reach levels, and per level the cell counts, inverse and cell sizes."""
-    q = reach / reach.min()
+    """Reach levels; per level the largest reach, the search style and grid.
+
+    Returns ``level`` (per particle), and per level ``rmax``, ``halfsp``,
+    ``ncell`` (cells per dimension), ``inv`` and ``csz`` (inverse cell size
+    and cell size), and ``cell_base`` (first global cell key of each level).
+    """
+    q = np.minimum(reach / reach.min(), 2.0 ** 60)  # (monotone) cap on levels
     _, e = np.frexp(q)
     levels, level = np.unique(e.astype(np.int64), return_inverse=True)
     level = level.astype(np.int64).reshape(-1)
     nlev = levels.shape[0]
     rmax = np.zeros(nlev)
     np.maximum.at(rmax, level, reach)
-    rmin = np.full(nlev, np.inf)
-    np.minimum.at(rmin, level, reach)
-    uniform = rmin == rmax
     npart = np.bincount(level, minlength=nlev)
+    # Half-space search (radius rmax, half the candidates) beats searching
+    # each particle's own sphere when the reach is nearly uniform.
+    mean_vol = np.bincount(level, weights=reach ** dim, minlength=nlev) / npart
+    halfsp = rmax ** dim < 2.0 * mean_vol
     ncell = np.ones((nlev, 3), np.int64)
     inv = np.zeros((nlev, 3))
     csz = np.full((nlev, 3), np.inf)
@@ -582,7 +752,7 @@ def _level_grids(reach, dim, boxl):
                 csz[lv, d] = boxl[d] / m
     cell_base = np.zeros(nlev + 1, np.int64)
     cell_base[1:] = np.cumsum(np.prod(ncell, axis=1))
-    return level, rmax, uniform, ncell, inv, csz, cell_base
+    return level, rmax, halfsp, ncell, inv, csz, cell_base
 
 
 def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False),
@@ -619,6 +789,16 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
         On bad shapes, non-finite values, non-positive reach, particles
         outside a periodic box, or ``reach >= (hi - lo) / 2`` in a periodic
         dimension.
+
+    Notes
+    -----
+    The output is bitwise deterministic and independent of the number of
+    Numba threads.  Memory: the pair list holds ``48 * P`` bytes, the CSR
+    view (built on first access) another ``48 * P``; scratch is ``O(N)``
+    (up to ``64 * N`` bytes while the CSR view is built).  The
+    grid has ``O(N)`` cells; the search is fast as long as a cell row does
+    not hold far more particles than their neighbour counts (a tiny dense
+    clump in a huge, otherwise empty open box would degrade it).
     """
     pos, reach, dim, lo, hi, per, n_real = _validate(pos, reach, dim, lo, hi,
                                                      periodic, n_real)
@@ -636,22 +816,23 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
         else:
             lo3[d] = p3[:, d].min()
             boxl[d] = p3[:, d].max() - lo3[d]
-    level, rmax, uniform, ncell, inv, csz, cell_base = _level_grids(reach, dim, boxl)
+    level, rmax, halfsp, ncell, inv, csz, cell_base = _level_grids(reach, dim, boxl)
     scale = max(float(np.abs(p3).max()), float(np.abs(lo3).max() + boxl.max()),
                 float(rmax[-1]))
     slack = 16.0 * np.finfo(np.float64).eps * scale
     order, start = _bin_and_sort(p3, level, lo3, inv, ncell, cell_base)
-    sp4 = np.empty((n, 4))
-    sp4[:, :3] = p3[order]
-    sp4[:, 3] = reach[order]
+    sp = np.empty((4, n))  # sorted x, y, z, reach (one contiguous row each)
+    sp[:3] = p3[order].T
+    sp[3] = reach[order]
     slev = level[order]
     per_arr = np.array(per, dtype=np.bool_)
     wrap = np.where(per_arr, boxl, 0.0)  # image shift, zero in open dims
-    grid = (start, lo3, wrap, half, per_arr, ncell, inv, csz, cell_base, rmax, uniform,
+    grid = (start, lo3, wrap, half, per_arr, ncell, inv, csz, cell_base, rmax, halfsp,
             slack)
     bsize = 64
     blocks = _scattered_blocks((n + bsize - 1) // bsize)
-    counts = _count_pairs(blocks, bsize, sp4, order, slev, n_real, *grid)
+    work = 8 * n  # a rough count of candidate pairs: picks the serial or parallel loop
+    counts = _count_pairs(work, blocks, bsize, sp, order, slev, n_real, *grid)
     poff = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=poff[1:])
     npair = int(poff[-1])
@@ -660,13 +841,24 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     oj = np.empty(npair, np.int64)
     odx = np.empty((npair, 3))
     orr = np.empty(npair)
-    _fill_pairs(blocks, bsize, poff, sp4, order, slev, n_real, *grid, oi, oj, odx, orr)
+    bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj, odx,
+                      orr)
+    if bad:
+        raise RuntimeError("neighbour search: fill pass disagrees with count pass")
+    return PairList(oi, oj, odx, orr, n, poff, order)
+
+
+def _make_csr(oi, oj, poff, order, n):
+    """Build the CSR view (see `PairList`); returns offsets, pair, other, sign."""
+    npair = oi.shape[0]
     pair = np.empty(2 * npair, np.int64)
     other = np.empty(2 * npair, np.int64)
     sign = np.empty(2 * npair)
-    nchunk = max(1, min(256, npair // 32768))
-    nbuck = max(1, min(n, max(64, npair // 16384)))
-    rows_per = (n + nbuck - 1) // nbuck
-    nbuck = (n + rows_per - 1) // rows_per
-    offsets = _build_csr(oi, oj, poff, order, nchunk, rows_per, nbuck, pair, other, sign)
-    return PairList(oi, oj, odx, orr, offsets, pair, other, sign)
+    # The CSR layout does not depend on the chunk count; more chunks only
+    # add parallelism (and 4 * N bytes of counts each).
+    nchunk = max(1, min(nb.get_num_threads(), _MAX_CSR_CHUNKS, npair // 65536))
+    if nchunk == 1:
+        offsets = _build_csr_serial(oi, oj, n, pair, other, sign)
+    else:
+        offsets = _build_csr(oi, oj, poff, order, nchunk, pair, other, sign)
+    return offsets, pair, other, sign
