@@ -35,6 +35,14 @@ LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
 
 
 @numba.njit(cache=True, inline="always")
+def _bounded(delta, jump):
+    """``delta`` clipped to the interval between 0 and ``jump``."""
+    if jump >= 0.0:
+        return min(max(delta, 0.0), jump)
+    return max(min(delta, 0.0), jump)
+
+
+@numba.njit(cache=True, inline="always")
 def _mc_slope(slope, dq, rr):
     """Van Leer's monotonised-central limit of one particle's slope against the pair jump
     dq = q_i - q_j, with the far-side difference reconstructed as 2 slope rr - dq
@@ -105,6 +113,20 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
                     cd = 0.5 * (vi + vj) - 0.125 * (dvi - dvj) * rr
             v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
             v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
+            if ca != 0.0:
+                # The Gaussian weight samples the cubic well beyond the pair segment (its
+                # width h/2 exceeds r/2 for close pairs), where an S-shaped cubic (end
+                # slopes far below the secant) grows as s^3. A weighted mean of V^2 must
+                # lie between the end values squared: where it does not, use linear.
+                lo2 = min(vi, vj) ** 2
+                hi2v = max(vi, vj) ** 2
+                if not (lo2 <= v2i <= hi2v and lo2 <= v2j <= hi2v):
+                    ca = 0.0
+                    cb = 0.0
+                    cc = (vi - vj) / rr
+                    cd = 0.5 * (vi + vj)
+                    v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
+                    v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
             v2m, sv2m = _v2_moments(ca, cb, cc, cd, hm2)
             sstar = sv2m / v2m
             half = 0.5 * rr
@@ -155,17 +177,33 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
             half = 0.5 * rr
             offR = min(sstar + 0.5 * c[i] * dt, half) - half
             offL = max(sstar - 0.5 * c[j] * dt, -half) + half
-            rR = rhoR + dri * offR
-            qR = pR + dpi * offR
-            rL = rhoL + drj * offL
-            qL = pL + dpj * offL
+            drR = dri * offR
+            dpR = dpi * offR
+            duR = dui * offR
+            drL = drj * offL
+            dpL = dpj * offL
+            duL = duj * offL
+            if limiter == 1:
+                # no new extremum at the interface: each side's state stays between the
+                # two particle values (keeps cold flows next to walls from being compressed
+                # by extrapolated velocities)
+                drR = _bounded(drR, rhoL - rhoR)
+                dpR = _bounded(dpR, pL - pR)
+                duR = _bounded(duR, uL - uR)
+                drL = _bounded(drL, rhoR - rhoL)
+                dpL = _bounded(dpL, pR - pL)
+                duL = _bounded(duL, uR - uL)
+            rR = rhoR + drR
+            qR = pR + dpR
+            rL = rhoL + drL
+            qL = pL + dpL
             if rR > 0.0 and qR > 0.0 and rL > 0.0 and qL > 0.0:
                 rhoR = rR
                 pR = qR
                 rhoL = rL
                 pL = qL
-                uR = uR + dui * offR
-                uL = uL + duj * offL
+                uR = uR + duR
+                uL = uL + duL
         pstar, vstar = solve(solver, rhoL, pL, uL, rhoR, pR, uR, gamma)
         # --- pair vector G_ij (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
         gi = 0.0
@@ -239,8 +277,9 @@ class Godunov:
     limiter : {"monotone", "i02", "van_leer"}
         Second-order slope limiter. "i02": the constraint of I02 §3.2 (velocity slopes of
         opposite sign are zeroed); "monotone" (default): the same product test applied to
-        the density and pressure slopes too; "van_leer": the monotonised-central limiter
-        in the form of Iwasaki & Inutsuka (2011). All three keep the I02 shock switch.
+        the density and pressure slopes too, and each reconstructed state kept between
+        the two particle values; "van_leer": the monotonised-central limiter in the form
+        of Iwasaki & Inutsuka (2011). All three keep the I02 shock switch.
     cfl : float
         Courant factor (default 0.5) of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i: the
         I02 §4 step with the sound speed replaced by a pairwise signal speed
