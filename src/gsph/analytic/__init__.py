@@ -1,4 +1,6 @@
 """Analytic reference solutions for validation problems."""
+from .noh import noh
 from .riemann import riemann
+from .sedov import sedov, sedov_xi0
 
-__all__ = ["riemann"]
+__all__ = ["noh", "riemann", "sedov", "sedov_xi0"]

@@ -1,0 +1,55 @@
+"""Point explosions and implosions on lattices: Sedov-Taylor and Noh, in 1D, 2D and 3D."""
+import numpy as np
+
+from ..boundaries import Box
+from ..particles import Particles
+from ..scene import Scene
+
+__all__ = ["sedov", "noh"]
+
+
+def _lattice(n, dim, half):
+    g = (np.arange(n) + 0.5) / n * 2 * half - half
+    return np.stack(np.meshgrid(*([g] * dim), indexing="ij"), -1).reshape(-1, dim)
+
+
+def sedov(n=32, dim=3, energy=1.0, gamma=5.0 / 3.0, rho0=1.0, p0=1e-6, t_end=0.1):
+    """Sedov-Taylor blast in the periodic box [-0.5, 0.5]^d with n particles per dimension.
+
+    The energy is given to the particles near the centre with a Gaussian weight of the
+    lattice spacing's width (a kernel-size spot); the ambient pressure ``p0`` is tiny
+    (Mach ~ 1e3 at t = 0.1). Reference: :func:`gsph.analytic.sedov`.
+    """
+    n = int(n)
+    if n < 8:
+        raise ValueError(f"n must be at least 8 particles per dimension, got {n}")
+    if not (energy > 0 and rho0 > 0 and p0 > 0 and gamma > 1):
+        raise ValueError("need energy, rho0, p0 > 0 and gamma > 1")
+    pos = _lattice(n, dim, 0.5)
+    dx = 1.0 / n
+    m = rho0 * dx**dim
+    r2 = np.sum(pos**2, axis=1)
+    w = np.exp(-r2 / dx**2)
+    u = p0 / ((gamma - 1.0) * rho0) + energy * w / (m * w.sum())
+    parts = Particles(pos=pos, mass=m, u=u, h=np.full(len(pos), dx))
+    box = Box([-0.5] * dim, [0.5] * dim, periodic=True)
+    ref = {"kind": "sedov", "energy": energy, "rho0": rho0, "gamma": gamma, "dim": dim}
+    return Scene(parts, box, gamma=gamma, name="sedov", reference=ref, t_end=t_end)
+
+
+def noh(n=32, dim=2, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, u0=1e-6, t_end=0.6):
+    """Noh implosion: cold gas on the lattice in [-1, 1]^d (open boundaries) falling onto
+    the centre at speed ``v0``. The outer edge moves in at v0 without disturbing the
+    interior, so the solution is exact inside r < 1 - v0 t. Reference:
+    :func:`gsph.analytic.noh`."""
+    n = int(n)
+    if n < 8:
+        raise ValueError(f"n must be at least 8 particles per dimension, got {n}")
+    pos = _lattice(n, dim, 1.0)
+    dx = 2.0 / n
+    r = np.linalg.norm(pos, axis=1)
+    vel = -v0 * pos / r[:, None]
+    parts = Particles(pos=pos, vel=vel, mass=rho0 * dx**dim, u=u0, h=np.full(len(pos), dx))
+    box = Box([-1.0] * dim, [1.0] * dim)
+    ref = {"kind": "noh", "gamma": gamma, "dim": dim, "rho0": rho0, "v0": v0}
+    return Scene(parts, box, gamma=gamma, name="noh", reference=ref, t_end=t_end)

@@ -1,0 +1,65 @@
+"""Sedov-Taylor and Noh: the analytic solutions and short runs against them."""
+import math
+
+import numpy as np
+import pytest
+
+import gsph
+from gsph.analytic import noh, sedov, sedov_xi0
+
+
+@pytest.mark.parametrize("gamma,dim,xi0", [(1.4, 3, 1.0328), (5 / 3, 3, 1.1517),
+                                           (1.4, 2, 1.0040), (5 / 3, 2, 1.1538)])
+def test_sedov_constant_matches_the_similarity_integration(gamma, dim, xi0):
+    # values of formulation §7 (integrated independently, 5 significant digits)
+    assert sedov_xi0(gamma, dim) == pytest.approx(xi0, rel=1e-4)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("gamma", [1.4, 5 / 3])
+def test_sedov_profile_holds_the_blast_energy_and_jump(dim, gamma):
+    t, energy, rho0 = 0.05, 2.0, 1.5
+    rs = sedov([0.0], t, energy, rho0, gamma, dim)["r_shock"]
+    r = np.linspace(0.0, rs, 400001)[:-1] + rs / 800000
+    s = sedov(r, t, energy, rho0, gamma, dim)
+    shell = {1: 2.0, 2: 2 * math.pi * r, 3: 4 * math.pi * r**2}[dim]
+    e = np.sum((0.5 * s["rho"] * s["v"] ** 2 + s["p"] / (gamma - 1)) * shell) * (rs / 400000)
+    assert e == pytest.approx(energy, rel=2e-3)
+    m = np.sum(s["rho"] * shell) * (rs / 400000)
+    m0 = rho0 * {1: 2 * rs, 2: math.pi * rs**2, 3: 4 / 3 * math.pi * rs**3}[dim]
+    assert m == pytest.approx(m0, rel=2e-3)  # the swept-up mass is all inside the shock
+    just = sedov([rs * (1 - 1e-9)], t, energy, rho0, gamma, dim)
+    assert just["rho"][0] == pytest.approx(rho0 * (gamma + 1) / (gamma - 1), rel=1e-6)
+    out = sedov([rs * 1.01], t, energy, rho0, gamma, dim)
+    assert out["rho"][0] == rho0 and out["p"][0] == 0.0
+
+
+def test_noh_solution():
+    s = noh([0.1, 0.3, 0.5], t=0.6, dim=3)
+    assert s["r_shock"] == pytest.approx(0.2)
+    assert s["rho"][0] == pytest.approx(64.0)
+    assert s["rho"][1] == pytest.approx((1 + 0.6 / 0.3) ** 2)
+    assert s["p"][0] == pytest.approx(2 / 3 * 64 * 0.5)
+    assert s["v"][2] == -1.0
+    with pytest.raises(ValueError):
+        noh([0.1], t=0.1, dim=4)
+
+
+def test_sedov_2d_run_is_stable_and_finds_the_shock():
+    scene = gsph.problems.sedov(n=32, dim=2)
+    sim = gsph.Simulation(scene)
+    sim.run(scene.t_end, progress=False)
+    ds = sim.snapshot()
+    assert np.all(ds["rho"].values > 0) and np.all(ds["u"].values > 0)
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    r = np.linalg.norm(ds["x"].values[:, :2], axis=1)
+    edges = np.linspace(0, 0.5, 14)  # bins of about 1.2 lattice spacings
+    idx = np.digitize(r, edges) - 1
+    prof = np.array([ds["rho"].values[idx == k].mean() if np.any(idx == k) else 0.0
+                     for k in range(13)])
+    r_peak = 0.5 * (edges[:-1] + edges[1:])[np.argmax(prof)]
+    rs = gsph.analytic.sedov([0.0], sim.time, 1.0, 1.0, 5 / 3, 2)["r_shock"]
+    # 32^2 particles smear the shock over ~2 spacings (0.06): the density peak sits
+    # within 0.05 behind the exact shock
+    assert rs - 0.05 < r_peak <= rs + 0.01
