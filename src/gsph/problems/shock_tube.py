@@ -7,7 +7,8 @@ from ..boundaries import Box
 from ..particles import Particles
 from ..scene import Scene
 
-__all__ = ["shock_tube", "sod"]
+__all__ = ["shock_tube", "sod", "lax", "toro123", "i02_extreme", "pressure_ratio",
+           "cold_collision"]
 
 
 def _check_state(name, state):
@@ -45,8 +46,9 @@ def _slab(x0, x1, spacing, width, n_t, dim):
 
 
 def shock_tube(left, right, n=640, gamma=1.4, dim=1, x_range=(-0.5, 0.5), x_interface=0.0,
-               width=None, name="shock_tube", t_end=None):
-    """A Riemann problem between two uniform states, with reflecting walls at both ends.
+               width=None, name="shock_tube", t_end=None, walls=True):
+    """A Riemann problem between two uniform states, with reflecting walls at both ends
+    (or open ends: ``walls=False``).
 
     Particles have (nearly) equal mass: the left part has ``n`` particles along x and the
     right part the spacing that its density implies (``n rho_R/rho_L`` particles in 1D).
@@ -66,6 +68,9 @@ def shock_tube(left, right, n=640, gamma=1.4, dim=1, x_range=(-0.5, 0.5), x_inte
         Extent of the tube; walls sit at both ends.
     x_interface : float
         Position of the initial discontinuity.
+    walls : bool
+        Mirror walls at both ends (default); with False the ends are open and the gas
+        expands freely there (right for flows that leave the tube, e.g. Toro's 123).
 
     Returns
     -------
@@ -115,7 +120,8 @@ def shock_tube(left, right, n=640, gamma=1.4, dim=1, x_range=(-0.5, 0.5), x_inte
     parts = Particles(pos=pos, vel=vel, mass=mass, u=u, h=spacing)
     lo = [x0] + [0.0] * (dim - 1)
     hi = [x1] + [width] * (dim - 1)
-    box = Box(lo, hi, periodic=[False] + [True] * (dim - 1), walls=[True] + [False] * (dim - 1))
+    box = Box(lo, hi, periodic=[False] + [True] * (dim - 1),
+              walls=[bool(walls)] + [False] * (dim - 1))
     ref = {"kind": "riemann", "left": left, "right": right, "x_interface": xi, "gamma": gamma}
     return Scene(parts, box, gamma=gamma, name=name, reference=ref, t_end=t_end)
 
@@ -127,3 +133,43 @@ def sod(n=640, dim=1, gamma=1.4, **kwargs):
     """
     return shock_tube(dict(rho=1.0, p=1.0, v=0.0), dict(rho=0.125, p=0.1, v=0.0), n=n,
                       gamma=gamma, dim=dim, name="sod", t_end=0.2, **kwargs)
+
+
+def lax(n=600, dim=1, **kwargs):
+    """Lax (1954) tube: (rho, v, p) = (0.445, 0.698, 3.528) | (0.5, 0, 0.571), gamma 1.4,
+    t_end 0.13; P* = 2.4661, v* = 1.5287. The tube spans [-1.5, 1.5]: the left gas moves
+    away from its wall, and the rarefaction that starts there (at 2.6 per unit time) must
+    stay clear of the central 80%."""
+    kwargs.setdefault("x_range", (-1.5, 1.5))
+    return shock_tube(dict(rho=0.445, p=3.528, v=0.698), dict(rho=0.5, p=0.571, v=0.0), n=n,
+                      gamma=1.4, dim=dim, name="lax", t_end=0.13, **kwargs)
+
+
+def toro123(n=200, dim=1, **kwargs):
+    """Toro's test 1-2-3 (Einfeldt et al. 1991): rho = 1, p = 0.4, v = -2 | +2, gamma 1.4,
+    t_end 0.15; two rarefactions leave a near-vacuum centre (P* = 1.89e-3). Open ends: the
+    gas leaves the tube."""
+    kwargs.setdefault("walls", False)
+    return shock_tube(dict(rho=1.0, p=0.4, v=-2.0), dict(rho=1.0, p=0.4, v=2.0), n=n,
+                      gamma=1.4, dim=dim, name="toro123", t_end=0.15, **kwargs)
+
+
+def i02_extreme(n=100, dim=1, **kwargs):
+    """The extreme tube of Inutsuka (2002): rho 1 | 1, p 3000 | 1e-7, gamma 5/3 (Mach 1e5);
+    t_end 0.01 (our choice: the shock is at x = 0.37)."""
+    return shock_tube(dict(rho=1.0, p=3000.0), dict(rho=1.0, p=1e-7), n=n, gamma=5.0 / 3.0,
+                      dim=dim, name="i02_extreme", t_end=0.01, **kwargs)
+
+
+def pressure_ratio(n=100, dim=1, **kwargs):
+    """Pressure ratio 1e10: rho 1 | 1, p 1000 | 1e-7, gamma 1.4 (Mach 6e4), t_end 0.012;
+    P* = 460.89, shell density 6."""
+    return shock_tube(dict(rho=1.0, p=1000.0), dict(rho=1.0, p=1e-7), n=n, gamma=1.4, dim=dim,
+                      name="pressure_ratio", t_end=0.012, **kwargs)
+
+
+def cold_collision(n=100, dim=1, gamma=1.4, **kwargs):
+    """Two cold streams colliding: rho 1, p 1e-8, v = +1 | -1 (Mach 1e4), t_end 0.4; a
+    wall shock at speed 0.2 (gamma 1.4) leaves gas at rest with P* = 1.2, rho = 6."""
+    return shock_tube(dict(rho=1.0, p=1e-8, v=1.0), dict(rho=1.0, p=1e-8, v=-1.0), n=n,
+                      gamma=gamma, dim=dim, name="cold_collision", t_end=0.4, **kwargs)
