@@ -63,3 +63,17 @@ def test_sedov_2d_run_is_stable_and_finds_the_shock():
     # 32^2 particles smear the shock over ~2 spacings (0.06): the density peak sits
     # within 0.05 behind the exact shock
     assert rs - 0.05 < r_peak <= rs + 0.01
+
+
+def test_cold_neighbours_of_a_hot_spot_survive_the_first_step():
+    """A kernel-size hot spot in gas 1e8 times colder: the full CFL step would push the cold
+    neighbours past v* (u < 0); the step is halved until every u stays positive."""
+    scene = gsph.problems.sedov(n=24, dim=2, p0=1e-8)
+    sim = gsph.Simulation(scene)
+    cfl_dt = sim.timestep()
+    sim.run(0.01, progress=False)
+    d = sim.diagnostics()
+    assert d["dt"].values[1] < cfl_dt  # the first step was shortened
+    assert np.all(sim.u > 0)
+    e = d["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12

@@ -3,7 +3,7 @@ import numpy as np
 
 from .compare import exact_profiles
 
-__all__ = ["plot_tube"]
+__all__ = ["plot_tube", "plot_radial"]
 
 
 def plot_tube(ds, scene, path=None, title=None):
@@ -39,5 +39,41 @@ def plot_tube(ds, scene, path=None, title=None):
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig
+
+
+def plot_radial(ds, exact, path=None, title=None):
+    """Density, radial velocity and pressure against radius, over an exact solution.
+
+    ``exact(r)`` returns a dict with ``rho``, ``v`` and ``p`` (e.g. a
+    :func:`gsph.analytic.sedov` closure). Returns the Figure; saves it when ``path`` is given.
+    """
+    try:
+        import matplotlib
+        if path is not None:
+            matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as err:  # pragma: no cover - depends on the environment
+        raise ImportError("plotting needs matplotlib: pip install 'gsph[plot]'") from err
+    dim = int(ds.attrs["dim"])
+    x = ds["x"].values[:, :dim]
+    r = np.linalg.norm(x, axis=1)
+    vr = np.einsum("ij,ij->i", ds["v"].values[:, :dim], x) / np.maximum(r, 1e-300)
+    rf = np.linspace(0.0, r.max(), 2000)
+    ex = exact(rf)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for ax, key, vals, label in zip(axes, ("rho", "v", "p"), (ds["rho"].values, vr, ds["p"].values),
+                                    (r"$\rho$", r"$v_r$", r"$P$")):
+        ax.plot(r, vals, ".", ms=1.5, color="C3", alpha=0.5, label="gsph")
+        ax.plot(rf, ex[key], "k-", lw=1.2, label="exact")
+        ax.set_xlabel("r")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best")
+    fig.suptitle(title or f"N = {len(r)}, t = {float(ds.attrs['time']):.4g}")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
         plt.close(fig)
     return fig

@@ -272,18 +272,26 @@ class Simulation:
         return self.hydro.cfl * float(np.min(dx / f.v_sig))
 
     def step(self, dt=None):
-        """Advance one step (of ``dt``, or of the CFL step when None).
+        """Advance one step of at most ``dt`` (the CFL step when None).
 
-        If the step fails (a non-finite or non-positive result raises
-        :class:`SimulationError`) or is interrupted, the state is restored to the last good
-        one before the exception propagates, so nothing of the run is lost.
+        Where the step would leave a particle with u <= 0 (a cold particle next to a
+        strong pressure jump is pushed past v* within one CFL step), it is retried with
+        half the step, up to ``MAX_HALVINGS`` times; each try is a complete conservative
+        step, so energy and momentum stay conserved to round-off. If the step still fails
+        (a non-finite or non-positive result raises :class:`SimulationError`) or is
+        interrupted, the state is restored to the last good one before the exception
+        propagates.
         """
         f = self._prepare()
         if dt is None:
             dt = self.timestep()
         saved = (self.pos.copy(), self.vel.copy(), self.u.copy(), self.h)
         try:
-            acc, work = self.hydro.accelerations(f.pairs, f, dt, f.n_real)
+            for attempt in range(self.MAX_HALVINGS + 1):
+                acc, work = self.hydro.accelerations(f.pairs, f, dt, f.n_real)
+                if attempt == self.MAX_HALVINGS or self._energy_stays_positive(acc, work, dt):
+                    break
+                dt *= 0.5
             time_centred_update(f.n_real, self.pos, self.vel, self.u, acc, work, dt)
             self._check_state(self.step_count + 1, self.time + dt)
         except BaseException:
@@ -296,6 +304,15 @@ class Simulation:
         self.step_count += 1
         self.last_dt = dt
         self._record()
+
+    #: How often one step may be halved to keep the internal energy positive.
+    MAX_HALVINGS = 10
+
+    def _energy_stays_positive(self, acc, work, dt):
+        """Whether the time-centred update with ``dt`` keeps every u > 0 (I02 §3.5)."""
+        dv = dt * acc
+        du = -dt * work - np.einsum("ij,ij->i", self.vel + 0.5 * dv, dv)
+        return bool(np.all(self.u + du > 0.0))
 
     def _check_state(self, step, time):
         for name in ("pos", "vel", "u"):

@@ -154,9 +154,11 @@ def toro123(n=200, dim=1, **kwargs):
                       gamma=1.4, dim=dim, name="toro123", t_end=0.15, **kwargs)
 
 
-def i02_extreme(n=100, dim=1, **kwargs):
+def i02_extreme(n=200, dim=1, **kwargs):
     """The extreme tube of Inutsuka (2002): rho 1 | 1, p 3000 | 1e-7, gamma 5/3 (Mach 1e5);
-    t_end 0.01 (our choice: the shock is at x = 0.37)."""
+    t_end 0.01 (our choice: the shock is at x = 0.42). The tube spans [-1, 0.5] so that the
+    rarefaction head (speed 70.7) does not reach the left wall."""
+    kwargs.setdefault("x_range", (-1.0, 0.5))
     return shock_tube(dict(rho=1.0, p=3000.0), dict(rho=1.0, p=1e-7), n=n, gamma=5.0 / 3.0,
                       dim=dim, name="i02_extreme", t_end=0.01, **kwargs)
 

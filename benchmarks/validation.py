@@ -1,0 +1,95 @@
+"""Validation runs at higher resolution than the tests, against the exact solutions.
+
+For each problem: L1 errors, the shock position, energy conservation and the wall time go
+into docs/validation/validation.json, and a PNG of the profiles over the exact solution
+into docs/validation/. Run on demand:
+
+    python benchmarks/validation.py [problem ...]
+"""
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import gsph
+from gsph.compare import l1_errors
+from gsph.plotting import plot_radial, plot_tube
+
+OUT = Path(__file__).resolve().parents[1] / "docs" / "validation"
+
+TUBES = {"sod": dict(n=1280), "lax": dict(n=1200), "toro123": dict(n=400),
+         "i02_extreme": dict(n=800), "pressure_ratio": dict(n=400),
+         "cold_collision": dict(n=400)}
+BLASTS = {"sedov_2d": ("sedov", dict(n=128, dim=2)), "noh_2d": ("noh", dict(n=100, dim=2))}
+
+
+def run_tube(name, opts):
+    scene = getattr(gsph.problems, name)(**opts)
+    sim = gsph.Simulation(scene)
+    t0 = time.perf_counter()
+    sim.run(scene.t_end, progress=True)
+    wall = time.perf_counter() - t0
+    ds = sim.snapshot()
+    lo, hi = scene.box.lo[0], scene.box.hi[0]
+    err = l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
+    x = ds["x"].values[np.argsort(sim.ids), 0]
+    plot_tube(ds, scene, OUT / f"{name}.png")
+    d = sim.diagnostics()
+    return dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
+                l1=err, energy_drift=float(abs(d["E_tot"][-1] / d["E_tot"][0] - 1)),
+                order_kept=bool(np.all(np.diff(x) > 0)))
+
+
+def run_blast(name, spec):
+    kind, opts = spec
+    scene = getattr(gsph.problems, kind)(**opts)
+    sim = gsph.Simulation(scene)
+    t0 = time.perf_counter()
+    sim.run(scene.t_end, progress=True)
+    wall = time.perf_counter() - t0
+    ds = sim.snapshot()
+    ref = scene.reference
+    dim = ref["dim"]
+    if kind == "sedov":
+        def exact(r):
+            return gsph.analytic.sedov(r, sim.time, ref["energy"], ref["rho0"], ref["gamma"], dim)
+    else:
+        def exact(r):
+            return gsph.analytic.noh(r, sim.time, dim, ref["gamma"])
+    r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
+    ex = exact(r)
+    rs = ex["r_shock"]
+    edges = np.linspace(0, 1.5 * rs, 61)
+    idx = np.digitize(r, edges) - 1
+    prof = np.array([ds["rho"].values[idx == k].mean() if np.any(idx == k) else 0.0
+                     for k in range(60)])
+    r_peak = float(0.5 * (edges[:-1] + edges[1:])[np.argmax(prof)])
+    inner = (r > 0.3 * rs) & (r < 0.8 * rs)
+    res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
+               r_shock_exact=rs, r_density_peak=r_peak,
+               l1_rho_inside=float(np.mean(np.abs(ds["rho"].values[r < rs] - ex["rho"][r < rs]))),
+               energy_drift=float(abs(sim.diagnostics()["E_tot"][-1] / sim.diagnostics()["E_tot"][0] - 1)))
+    if kind == "noh":
+        res["post_shock_rho_median"] = float(np.median(ds["rho"].values[inner]))
+        res["post_shock_rho_exact"] = float(ex["rho"][r < rs][0]) if np.any(r < rs) else None
+    plot_radial(ds, exact, OUT / f"{name}.png", title=f"{name}: N = {scene.particles.n}, "
+                f"t = {sim.time:.3g}")
+    return res
+
+
+def main():
+    OUT.mkdir(parents=True, exist_ok=True)
+    wanted = sys.argv[1:] or list(TUBES) + list(BLASTS)
+    path = OUT / "validation.json"
+    results = json.loads(path.read_text()) if path.exists() else {}
+    for name in wanted:
+        res = run_tube(name, TUBES[name]) if name in TUBES else run_blast(name, BLASTS[name])
+        results[name] = res
+        print(json.dumps(res), flush=True)
+        path.write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
