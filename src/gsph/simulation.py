@@ -6,10 +6,10 @@ import time as _time
 
 import numpy as np
 
+from .boundaries import Box
 from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
 from .hydro.godunov import Godunov, time_centred_update
 from .neighbours import find_pairs
-from .boundaries import Box
 from .particles import Particles
 from .scene import Scene
 
