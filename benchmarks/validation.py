@@ -25,13 +25,16 @@ TUBES = {"sod": dict(n=1280), "lax": dict(n=1200), "toro123": dict(n=400),
 BLASTS = {"sedov_2d": ("sedov", dict(n=128, dim=2)), "noh_2d": ("noh", dict(n=100, dim=2))}
 
 
-def run_tube(name, opts):
-    scene = getattr(gsph.problems, name)(**opts)
+def _timed_run(scene):
     sim = gsph.Simulation(scene)
     t0 = time.perf_counter()
     sim.run(scene.t_end, progress=True)
-    wall = time.perf_counter() - t0
-    ds = sim.snapshot()
+    return sim, time.perf_counter() - t0, sim.snapshot()
+
+
+def run_tube(name, opts):
+    scene = getattr(gsph.problems, name)(**opts)
+    sim, wall, ds = _timed_run(scene)
     lo, hi = scene.box.lo[0], scene.box.hi[0]
     err = l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
     x = ds["x"].values[np.argsort(sim.ids), 0]
@@ -45,11 +48,7 @@ def run_tube(name, opts):
 def run_blast(name, spec):
     kind, opts = spec
     scene = getattr(gsph.problems, kind)(**opts)
-    sim = gsph.Simulation(scene)
-    t0 = time.perf_counter()
-    sim.run(scene.t_end, progress=True)
-    wall = time.perf_counter() - t0
-    ds = sim.snapshot()
+    sim, wall, ds = _timed_run(scene)
     ref = scene.reference
     dim = ref["dim"]
     if kind == "sedov":

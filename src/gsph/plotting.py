@@ -6,11 +6,8 @@ from .compare import exact_profiles
 __all__ = ["plot_tube", "plot_radial"]
 
 
-def plot_tube(ds, scene, path=None, title=None):
-    """Density, velocity, pressure and internal energy against x, over the exact solution.
-
-    Returns the matplotlib Figure; saves it to ``path`` when given.
-    """
+def _pyplot(path):
+    """matplotlib.pyplot, with the file backend when the figure goes to a file."""
     try:
         import matplotlib
         if path is not None:
@@ -18,6 +15,15 @@ def plot_tube(ds, scene, path=None, title=None):
         import matplotlib.pyplot as plt
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError("plotting needs matplotlib: pip install 'gsph[plot]'") from err
+    return plt
+
+
+def plot_tube(ds, scene, path=None, title=None):
+    """Density, velocity, pressure and internal energy against x, over the exact solution.
+
+    Returns the matplotlib Figure; saves it to ``path`` when given.
+    """
+    plt = _pyplot(path)
     x = ds["x"].values[:, 0]
     t = float(ds.attrs["time"])
     lo, hi = scene.box.lo[0], scene.box.hi[0]
@@ -49,13 +55,7 @@ def plot_radial(ds, exact, path=None, title=None):
     ``exact(r)`` returns a dict with ``rho``, ``v`` and ``p`` (e.g. a
     :func:`gsph.analytic.sedov` closure). Returns the Figure; saves it when ``path`` is given.
     """
-    try:
-        import matplotlib
-        if path is not None:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as err:  # pragma: no cover - depends on the environment
-        raise ImportError("plotting needs matplotlib: pip install 'gsph[plot]'") from err
+    plt = _pyplot(path)
     dim = int(ds.attrs["dim"])
     x = ds["x"].values[:, :dim]
     r = np.linalg.norm(x, axis=1)
