@@ -52,3 +52,18 @@ def test_energy_conserved_in_2d_with_walls():
     px = d["momentum"].values[:, 0]
     assert np.ptp(px) > 1e-6  # the walls do push
     assert np.all(sim.pos[:, 0] >= 0.0) and np.all(sim.pos[:, 0] <= 1.0)
+
+
+def test_closed_3d_box_with_unequal_masses_conserves_energy():
+    """Walls on all six faces (edge and corner ghosts) and masses varying by a factor 3."""
+    rng = np.random.default_rng(5)
+    n = 10
+    g = (np.arange(n) + 0.5) / n
+    pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    parts = gsph.Particles(pos=pos, vel=rng.normal(0, 0.2, pos.shape),
+                           mass=rng.uniform(0.5, 1.5, n**3) / n**3, u=1 + 0.3 * rng.random(n**3))
+    sim = gsph.Simulation(gsph.Scene(parts, gsph.Box([0] * 3, [1] * 3, walls=True), gamma=5 / 3))
+    sim.run(10.0, max_steps=30, progress=False)
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1.0)) < 1e-12
+    assert np.all((sim.pos >= 0.0) & (sim.pos <= 1.0))

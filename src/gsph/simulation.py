@@ -293,6 +293,8 @@ class Simulation:
                     break
                 dt *= 0.5
             time_centred_update(f.n_real, self.pos, self.vel, self.u, acc, work, dt)
+            if "boundaries" in self.plan:
+                self.box.wrap(self.pos, self.vel)
             self._check_state(self.step_count + 1, self.time + dt)
         except BaseException:
             self.pos, self.vel, self.u, self.h = saved
