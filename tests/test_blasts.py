@@ -77,3 +77,25 @@ def test_cold_neighbours_of_a_hot_spot_survive_the_first_step():
     assert np.all(sim.u > 0)
     e = d["E_tot"].values
     assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+
+
+def _gresho_l1(n, order):
+    from gsph.problems.blasts import gresho_velocity
+    sim = gsph.Simulation(gsph.problems.gresho(n=n), hydro=gsph.hydro.Godunov(order=order))
+    sim.run(1.0, progress=False)
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    x = sim.pos[:, :2]
+    r = np.linalg.norm(x, axis=1)
+    vphi = (x[:, 0] * sim.vel[:, 1] - x[:, 1] * sim.vel[:, 0]) / np.maximum(r, 1e-300)
+    sel = r < 0.45
+    return float(np.mean(np.abs(vphi[sel] - gresho_velocity(r[sel]))))
+
+
+def test_gresho_vortex_converges_and_order_2_beats_order_1():
+    # measured at t = 1: order 1, 32^2: 0.327; order 2: 0.218 (32^2), 0.138 (64^2)
+    e1 = _gresho_l1(32, 1)
+    e2 = _gresho_l1(32, 2)
+    e2_fine = _gresho_l1(48, 2)
+    assert e2 < 0.3 and e2 < e1
+    assert e2_fine < e2

@@ -5,7 +5,7 @@ from ..boundaries import Box
 from ..particles import Particles
 from ..scene import Scene
 
-__all__ = ["sedov", "noh"]
+__all__ = ["sedov", "noh", "gresho", "gresho_velocity", "gresho_pressure"]
 
 
 def _lattice(n, dim, half):
@@ -53,3 +53,36 @@ def noh(n=32, dim=2, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, u0=1e-6, t_end=0.6):
     box = Box([-1.0] * dim, [1.0] * dim)
     ref = {"kind": "noh", "gamma": gamma, "dim": dim, "rho0": rho0, "v0": v0}
     return Scene(parts, box, gamma=gamma, name="noh", reference=ref, t_end=t_end)
+
+
+def gresho_velocity(r):
+    """Azimuthal velocity of the Gresho-Chan vortex: 5r (r < 0.2), 2 - 5r (r < 0.4), 0."""
+    r = np.asarray(r, dtype=float)
+    return np.where(r < 0.2, 5.0 * r, np.where(r < 0.4, 2.0 - 5.0 * r, 0.0))
+
+
+def gresho_pressure(r):
+    """Pressure balancing the Gresho-Chan vortex (rho = 1)."""
+    r = np.asarray(r, dtype=float)
+    rs = np.maximum(r, 1e-300)
+    return np.where(r < 0.2, 5.0 + 12.5 * r**2,
+                    np.where(r < 0.4, 9.0 + 12.5 * r**2 - 20.0 * r + 4.0 * np.log(5.0 * rs),
+                             3.0 + 4.0 * np.log(2.0)))
+
+
+def gresho(n=48, gamma=5.0 / 3.0, t_end=1.0):
+    """Gresho & Chan (1990) vortex: a steady, pressure-supported rotation in the periodic
+    box [-0.5, 0.5]^2 (rho = 1). The exact solution is the initial state at all times
+    (:func:`gresho_velocity`, :func:`gresho_pressure`)."""
+    n = int(n)
+    if n < 8:
+        raise ValueError(f"n must be at least 8 particles per dimension, got {n}")
+    pos = _lattice(n, 2, 0.5)
+    r = np.linalg.norm(pos, axis=1)
+    vphi = gresho_velocity(r)
+    vel = np.stack([-vphi * pos[:, 1], vphi * pos[:, 0]], axis=1) / np.maximum(r, 1e-300)[:, None]
+    u = gresho_pressure(r) / (gamma - 1.0)
+    parts = Particles(pos=pos, vel=vel, mass=1.0 / n**2, u=u, h=np.full(len(pos), 1.0 / n))
+    box = Box([-0.5, -0.5], [0.5, 0.5], periodic=True)
+    return Scene(parts, box, gamma=gamma, name="gresho", reference={"kind": "gresho"},
+                 t_end=t_end)
