@@ -40,3 +40,25 @@ def test_toro123_keeps_the_near_vacuum_positive():
     centre = np.argsort(np.abs(ds["x"].values[:, 0]))[:2]
     assert np.all(ds["p"].values[centre] > 0) and np.all(ds["p"].values[centre] < 0.02)
     assert np.all(ds["rho"].values[centre] > 0) and np.all(ds["rho"].values[centre] < 0.1)
+
+
+def test_woodward_colella_blast_waves():
+    """Two blast waves between reflecting walls (no closed-form solution). At t = 0.038 the
+    grid reference of Woodward & Colella (1984) has the density shell (peak about 6)
+    between x = 0.77 and 0.80 and the shocks at 0.65 and 0.87."""
+    scene = gsph.problems.woodward_colella(n=400)
+    sim = gsph.Simulation(scene)
+    sim.run(scene.t_end, progress=False)
+    ds = sim.snapshot()
+    assert np.all(ds["rho"].values > 0) and np.all(ds["u"].values > 0)
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    x, rho, v = ds["x"].values[:, 0], ds["rho"].values, ds["v"].values[:, 0]
+    k = np.argmax(rho)
+    assert 0.75 < x[k] < 0.81 and 5.0 < rho[k] < 7.5
+    # the velocity jumps of the two shocks: the steepest descent of v on either side of
+    # the shell
+    order = np.argsort(x)
+    xo, dv = x[order][1:], np.diff(v[order])
+    for side, expected in ((xo < 0.76, 0.65), (xo > 0.81, 0.87)):
+        assert abs(xo[side][np.argmin(dv[side])] - expected) < 0.01

@@ -1,7 +1,7 @@
 """Ready-made scenes (dimensionless code units)."""
 from .blasts import gresho, noh, sedov
 from .shock_tube import (cold_collision, i02_extreme, lax, pressure_ratio, shock_tube,
-                         sod, toro123)
+                         sod, toro123, woodward_colella)
 
 __all__ = ["cold_collision", "gresho", "i02_extreme", "lax", "noh", "pressure_ratio", "sedov",
-           "shock_tube", "sod", "toro123"]
+           "shock_tube", "sod", "toro123", "woodward_colella"]

@@ -8,7 +8,7 @@ from ..particles import Particles
 from ..scene import Scene
 
 __all__ = ["shock_tube", "sod", "lax", "toro123", "i02_extreme", "pressure_ratio",
-           "cold_collision"]
+           "cold_collision", "woodward_colella"]
 
 
 def _check_state(name, state):
@@ -175,3 +175,17 @@ def cold_collision(n=100, dim=1, gamma=1.4, **kwargs):
     wall shock at speed 0.2 (gamma 1.4) leaves gas at rest with P* = 1.2, rho = 6."""
     return shock_tube(dict(rho=1.0, p=1e-8, v=1.0), dict(rho=1.0, p=1e-8, v=-1.0), n=n,
                       gamma=gamma, dim=dim, name="cold_collision", t_end=0.4, **kwargs)
+
+
+def woodward_colella(n=400, gamma=1.4):
+    """Woodward & Colella (1984) interacting blast waves: rho = 1, v = 0 on [0, 1] between
+    reflecting walls, p = 1000 (x < 0.1), 0.01, 100 (x > 0.9); t_end 0.038. No closed-form
+    solution: at t_end the density peak (about 6) sits near x = 0.78-0.80."""
+    n = int(n)
+    if n < 20:
+        raise ValueError(f"n must be at least 20 particles, got {n}")
+    x = (np.arange(n) + 0.5) / n
+    p = np.where(x < 0.1, 1000.0, np.where(x > 0.9, 100.0, 0.01))
+    parts = Particles(pos=x, mass=1.0 / n, u=p / (gamma - 1.0), h=np.full(n, 1.0 / n))
+    box = Box([0.0], [1.0], walls=True)
+    return Scene(parts, box, gamma=gamma, name="woodward_colella", t_end=0.038)
