@@ -23,6 +23,7 @@ TUBES = {"sod": dict(n=1280), "lax": dict(n=1200), "toro123": dict(n=400),
          "i02_extreme": dict(n=800), "pressure_ratio": dict(n=400),
          "cold_collision": dict(n=400)}
 BLASTS = {"sedov_2d": ("sedov", dict(n=128, dim=2)), "noh_2d": ("noh", dict(n=100, dim=2))}
+OTHER = {"woodward_colella": dict(n=1600), "gresho": dict(n=96)}
 
 
 def _timed_run(scene):
@@ -78,13 +79,56 @@ def run_blast(name, spec):
     return res
 
 
+def run_other(name, opts):
+    """Problems without a closed-form solution in gsph.analytic: Woodward-Colella (against
+    the features of the grid reference) and the steady Gresho vortex."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scene = getattr(gsph.problems, name)(**opts)
+    sim, wall, ds = _timed_run(scene)
+    d = sim.diagnostics()
+    res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
+               energy_drift=float(abs(d["E_tot"][-1] / d["E_tot"][0] - 1)))
+    if name == "gresho":
+        from gsph.problems.blasts import gresho_velocity
+        x = ds["x"].values[:, :2]
+        r = np.linalg.norm(x, axis=1)
+        vphi = (x[:, 0] * ds["v"].values[:, 1] - x[:, 1] * ds["v"].values[:, 0]) / np.maximum(r, 1e-300)
+        res["l1_vphi"] = float(np.mean(np.abs(vphi - gresho_velocity(r))[r < 0.45]))
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(r, vphi, ".", ms=1, color="C3", alpha=0.5, label="gsph")
+        rf = np.linspace(0, 0.7, 500)
+        ax.plot(rf, gresho_velocity(rf), "k-", label="steady solution")
+        ax.set(xlabel="r", ylabel=r"$v_\phi$", title=f"Gresho vortex, N = {scene.particles.n}, t = {sim.time:g}")
+    else:
+        x, rho = ds["x"].values[:, 0], ds["rho"].values
+        k = int(np.argmax(rho))
+        res.update(rho_peak=float(rho[k]), x_peak=float(x[k]))
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(x, rho, ".", ms=2, color="C3")
+        ax.set(xlabel="x", ylabel=r"$\rho$", xlim=(0.5, 0.9),
+               title=f"Woodward-Colella, N = {scene.particles.n}, t = {sim.time:g}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(OUT / f"{name}.png", dpi=110)
+    plt.close(fig)
+    return res
+
+
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
-    wanted = sys.argv[1:] or list(TUBES) + list(BLASTS)
+    wanted = sys.argv[1:] or list(TUBES) + list(BLASTS) + list(OTHER)
     path = OUT / "validation.json"
     results = json.loads(path.read_text()) if path.exists() else {}
     for name in wanted:
-        res = run_tube(name, TUBES[name]) if name in TUBES else run_blast(name, BLASTS[name])
+        if name in TUBES:
+            res = run_tube(name, TUBES[name])
+        elif name in BLASTS:
+            res = run_blast(name, BLASTS[name])
+        else:
+            res = run_other(name, OTHER[name])
         results[name] = res
         print(json.dumps(res), flush=True)
         path.write_text(json.dumps(results, indent=1))
