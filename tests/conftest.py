@@ -17,6 +17,15 @@ def periodic_box(n, dim=3, order=2, seed=1, amp_v=0.1, amp_p=0.2, jitter=0.1, ga
     return gsph.Scene(parts, gsph.Box([0.0] * dim, [1.0] * dim, periodic=True), gamma=gamma)
 
 
-@pytest.fixture
-def box_scene():
-    return periodic_box
+def run_checked(scene, hydro=None, t_end=None):
+    """Run ``scene`` to ``t_end`` (default: its own) and check what every run must keep:
+    positive density and energy, and total energy to round-off (no source acts in these
+    scenes; mirror walls do no work). Returns (sim, snapshot)."""
+    sim = gsph.Simulation(scene, hydro=hydro)
+    sim.run(scene.t_end if t_end is None else t_end, progress=False)
+    ds = sim.snapshot()
+    for name in ("rho", "p", "u"):
+        assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0), name
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    return sim, ds

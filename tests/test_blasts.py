@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import gsph
+from conftest import run_checked
 from gsph.analytic import noh, sedov, sedov_xi0
 
 
@@ -46,13 +47,7 @@ def test_noh_solution():
 
 
 def test_sedov_2d_run_is_stable_and_finds_the_shock():
-    scene = gsph.problems.sedov(n=32, dim=2)
-    sim = gsph.Simulation(scene)
-    sim.run(scene.t_end, progress=False)
-    ds = sim.snapshot()
-    assert np.all(ds["rho"].values > 0) and np.all(ds["u"].values > 0)
-    e = sim.diagnostics()["E_tot"].values
-    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    sim, ds = run_checked(gsph.problems.sedov(n=32, dim=2))
     r = np.linalg.norm(ds["x"].values[:, :2], axis=1)
     edges = np.linspace(0, 0.5, 14)  # bins of about 1.2 lattice spacings
     idx = np.digitize(r, edges) - 1
@@ -81,10 +76,7 @@ def test_cold_neighbours_of_a_hot_spot_survive_the_first_step():
 
 def _gresho_l1(n, order):
     from gsph.problems.blasts import gresho_velocity
-    sim = gsph.Simulation(gsph.problems.gresho(n=n), hydro=gsph.hydro.Godunov(order=order))
-    sim.run(1.0, progress=False)
-    e = sim.diagnostics()["E_tot"].values
-    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    sim, _ = run_checked(gsph.problems.gresho(n=n), hydro=gsph.hydro.Godunov(order=order))
     x = sim.pos[:, :2]
     r = np.linalg.norm(x, axis=1)
     vphi = (x[:, 0] * sim.vel[:, 1] - x[:, 1] * sim.vel[:, 0]) / np.maximum(r, 1e-300)

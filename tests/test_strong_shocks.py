@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import gsph
+from conftest import run_checked
 from gsph.compare import exact_profiles
 
 CASES = {
@@ -25,13 +26,8 @@ CASES = {
 def test_strong_shock_is_stable_and_accurate(case, order, riemann):
     left, right, gamma, t_end, shell = CASES[case]
     scene = gsph.problems.shock_tube(left, right, n=100, gamma=gamma)
-    sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order, riemann=riemann))
-    sim.run(t_end, progress=False)
-    ds = sim.snapshot()
-    for name in ("rho", "p", "u"):
-        assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0), name
-    e = sim.diagnostics()["E_tot"].values
-    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    _, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order, riemann=riemann),
+                        t_end=t_end)
     x = ds["x"].values[:, 0]
     sel = (x > shell[0]) & (x < shell[1])
     exact = exact_profiles(scene, np.array([0.5 * sum(shell)]), t_end)

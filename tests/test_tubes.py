@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import gsph
+from conftest import run_checked
 from gsph.compare import l1_errors
 
 # measured L1(rho) at the default resolution (order 1 / order 2): Lax 9.4e-3 / 8.0e-3,
@@ -15,14 +16,9 @@ def test_tube_matches_the_exact_solution(name):
     errs = []
     for order in (1, 2):
         scene = getattr(gsph.problems, name)()
-        sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order))
-        sim.run(scene.t_end, progress=False)
-        ds = sim.snapshot()
-        assert np.all(ds["rho"].values > 0) and np.all(ds["u"].values > 0)
+        sim, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order))
         x = ds["x"].values[np.argsort(sim.ids), 0]
         assert np.all(np.diff(x) > 0), "particles changed order"
-        e = sim.diagnostics()["E_tot"].values
-        assert np.max(np.abs(e / e[0] - 1)) < 1e-12
         lo, hi = scene.box.lo[0], scene.box.hi[0]
         err = l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
         assert err["rho"] < BOUNDS[name][order - 1], (order, err)
@@ -46,13 +42,7 @@ def test_woodward_colella_blast_waves():
     """Two blast waves between reflecting walls (no closed-form solution). At t = 0.038 the
     grid reference of Woodward & Colella (1984) has the density shell (peak about 6)
     between x = 0.77 and 0.80 and the shocks at 0.65 and 0.87."""
-    scene = gsph.problems.woodward_colella(n=400)
-    sim = gsph.Simulation(scene)
-    sim.run(scene.t_end, progress=False)
-    ds = sim.snapshot()
-    assert np.all(ds["rho"].values > 0) and np.all(ds["u"].values > 0)
-    e = sim.diagnostics()["E_tot"].values
-    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    _, ds = run_checked(gsph.problems.woodward_colella(n=400))
     x, rho, v = ds["x"].values[:, 0], ds["rho"].values, ds["v"].values[:, 0]
     k = np.argmax(rho)
     assert 0.75 < x[k] < 0.81 and 5.0 < rho[k] < 7.5

@@ -18,6 +18,15 @@ def _pyplot(path):
     return plt
 
 
+def _finish(fig, plt, path):
+    """Lay out the figure; save and close it when it goes to a file."""
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+    return fig
+
+
 def plot_tube(ds, scene, path=None, title=None):
     """Density, velocity, pressure and internal energy against x, over the exact solution.
 
@@ -42,11 +51,7 @@ def plot_tube(ds, scene, path=None, title=None):
         ax.set_xlabel("x")
     axes[0, 0].legend(loc="best")
     fig.suptitle(title or f"{scene.name}: N = {len(x)}, t = {t:.4g}")
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-    return fig
+    return _finish(fig, plt, path)
 
 
 def plot_radial(ds, exact, path=None, title=None):
@@ -72,8 +77,4 @@ def plot_radial(ds, exact, path=None, title=None):
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best")
     fig.suptitle(title or f"N = {len(r)}, t = {float(ds.attrs['time']):.4g}")
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return fig
+    return _finish(fig, plt, path)
