@@ -134,6 +134,8 @@ class Simulation:
         self._reach_factor = hydro.kernel.q_max * _SQRT2
         self._fields = None
         self.plan = self._build_plan()
+        if "boundaries" in self.plan:  # start inside the box; step() keeps it so
+            self.box.wrap(self.pos, self.vel)
         self.h = parts.h.copy() if parts.h is not None else self._initial_h_guess()
         self.interrupted = False
 
@@ -227,7 +229,6 @@ class Simulation:
         n = len(self.pos)
         reach = self._reach_factor * self.h
         if "boundaries" in self.plan:
-            self.box.wrap(self.pos, self.vel)
             gpos, gvel, parent, flip = self.box.ghosts(self.pos, self.vel, reach.max())
         else:
             gpos, gvel = np.empty((0, 3)), np.empty((0, 3))
