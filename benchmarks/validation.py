@@ -1,8 +1,8 @@
 """Validation runs at higher resolution than the tests, against the exact solutions.
 
-For each problem: L1 errors, the shock position, energy conservation and the wall time go
-into docs/validation/validation.json, and a PNG of the profiles over the exact solution
-into docs/validation/. Run on demand:
+For each problem: L1 errors, shock positions and plateaus, energy conservation, whether
+1D particles kept their order, and the wall time go into docs/validation/validation.json,
+and a PNG of the profiles over the exact solution into docs/validation/. Run on demand:
 
     python benchmarks/validation.py [problem ...]
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import gsph
-from gsph.compare import l1_errors
+from gsph.compare import exact_profiles, front_radius, l1_errors, radial_profile
 from gsph.plotting import plot_radial, plot_tube
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "validation"
@@ -22,28 +22,65 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "validation"
 TUBES = {"sod": dict(n=1280), "lax": dict(n=1200), "toro123": dict(n=400),
          "i02_extreme": dict(n=800), "pressure_ratio": dict(n=400),
          "cold_collision": dict(n=400)}
-BLASTS = {"sedov_2d": ("sedov", dict(n=128, dim=2)), "noh_2d": ("noh", dict(n=100, dim=2))}
+#: Strong-shock tubes: also run at first order; their shocked plateau is measured.
+STRONG = ("i02_extreme", "pressure_ratio", "cold_collision")
+BLASTS = {"sedov_1d": ("sedov", dict(n=800, dim=1)),
+          "sedov_2d": ("sedov", dict(n=128, dim=2)),
+          "sedov_3d": ("sedov", dict(n=40, dim=3)),
+          "noh_1d": ("noh", dict(n=800, dim=1)),
+          "noh_2d": ("noh", dict(n=200, dim=2, octant=True, radius=0.9)),
+          "noh_3d": ("noh", dict(n=96, dim=3, octant=True, radius=0.9))}
 OTHER = {"woodward_colella": dict(n=1600), "gresho": dict(n=96)}
 
 
-def _timed_run(scene):
-    sim = gsph.Simulation(scene)
+def _timed_run(scene, order=2):
+    sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order))
     t0 = time.perf_counter()
     sim.run(scene.t_end, progress=True)
     return sim, time.perf_counter() - t0, sim.snapshot()
 
 
+def _energy_drift(sim):
+    e = sim.diagnostics()["E_tot"].values
+    return float(np.max(np.abs(e / e[0] - 1)))
+
+
+def _plateau(ds, scene):
+    """Median density over the middle 60% of the exact shocked shell (the densest state of
+    the strong-shock tubes), against its exact value."""
+    lo, hi = scene.box.lo[0], scene.box.hi[0]
+    t = float(ds.attrs["time"])
+    xf = np.linspace(lo, hi, 20001)
+    rho = exact_profiles(scene, xf, t)["rho"]
+    shell = xf[rho > rho.max() * (1 - 1e-9)]
+    a, b = shell.min(), shell.max()
+    a, b = a + 0.2 * (b - a), b - 0.2 * (b - a)
+    x = ds["x"].values[:, 0]
+    med = float(np.median(ds["rho"].values[(x > a) & (x < b)]))
+    return dict(range=[float(a), float(b)], rho_median=med, rho_exact=float(rho.max()),
+                rel=med / float(rho.max()) - 1)
+
+
+def _tube_result(name, scene, order):
+    sim, wall, ds = _timed_run(scene, order)
+    lo, hi = scene.box.lo[0], scene.box.hi[0]
+    x = ds["x"].values[np.argsort(sim.ids), 0]
+    res = dict(problem=name, order=order, n=scene.particles.n, steps=sim.step_count,
+               wall_s=wall,
+               l1=l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))),
+               energy_drift=_energy_drift(sim), order_kept=bool(np.all(np.diff(x) > 0)))
+    if name in STRONG:
+        res["plateau"] = _plateau(ds, scene)
+    return res, ds
+
+
 def run_tube(name, opts):
     scene = getattr(gsph.problems, name)(**opts)
-    sim, wall, ds = _timed_run(scene)
-    lo, hi = scene.box.lo[0], scene.box.hi[0]
-    err = l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
-    x = ds["x"].values[np.argsort(sim.ids), 0]
+    res, ds = _tube_result(name, scene, 2)
     plot_tube(ds, scene, OUT / f"{name}.png")
-    d = sim.diagnostics()
-    return dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
-                l1=err, energy_drift=float(abs(d["E_tot"][-1] / d["E_tot"][0] - 1)),
-                order_kept=bool(np.all(np.diff(x) > 0)))
+    if name in STRONG:
+        res["order1"], _ = _tube_result(name, scene, 1)
+    return res
 
 
 def run_blast(name, spec):
@@ -58,22 +95,24 @@ def run_blast(name, spec):
     else:
         def exact(r):
             return gsph.analytic.noh(r, sim.time, dim, ref["gamma"])
+    rs = float(exact([0.0])["r_shock"])
+    c, prof = radial_profile(ds, dim, np.linspace(0, 1.5 * rs, 61))
+    level = 0.5 * np.nanmax(prof["v_r"]) if kind == "sedov" else -0.5 * ref["v0"]
+    r_front = front_radius(c, prof["v_r"], level)
     r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
-    ex = exact(r)
-    rs = ex["r_shock"]
-    edges = np.linspace(0, 1.5 * rs, 61)
-    idx = np.digitize(r, edges) - 1
-    prof = np.array([ds["rho"].values[idx == k].mean() if np.any(idx == k) else 0.0
-                     for k in range(60)])
-    r_peak = float(0.5 * (edges[:-1] + edges[1:])[np.argmax(prof)])
-    inner = (r > 0.3 * rs) & (r < 0.8 * rs)
+    inside = r < rs
     res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
-               r_shock_exact=rs, r_density_peak=r_peak,
-               l1_rho_inside=float(np.mean(np.abs(ds["rho"].values[r < rs] - ex["rho"][r < rs]))),
-               energy_drift=float(abs(sim.diagnostics()["E_tot"][-1] / sim.diagnostics()["E_tot"][0] - 1)))
+               r_shock_exact=rs, r_shock=r_front, r_shock_rel=r_front / rs - 1,
+               r_density_peak=float(c[np.nanargmax(prof["rho"])]),
+               rho_peak_binned=float(np.nanmax(prof["rho"])),
+               l1_rho_inside=float(np.mean(np.abs(ds["rho"].values[inside]
+                                                  - exact(r[inside])["rho"]))),
+               energy_drift=_energy_drift(sim))
     if kind == "noh":
-        res["post_shock_rho_median"] = float(np.median(ds["rho"].values[inner]))
-        res["post_shock_rho_exact"] = float(ex["rho"][r < rs][0]) if np.any(r < rs) else None
+        post = (r > 0.3 * rs) & (r < 0.8 * rs)
+        res["post_shock_rho_median"] = float(np.median(ds["rho"].values[post]))
+        res["post_shock_rho_exact"] = float(exact([0.5 * rs])["rho"][0])
+        res["post_shock_rho_rel"] = res["post_shock_rho_median"] / res["post_shock_rho_exact"] - 1
     plot_radial(ds, exact, OUT / f"{name}.png", title=f"{name}: N = {scene.particles.n}, "
                 f"t = {sim.time:.3g}")
     return res
@@ -88,9 +127,8 @@ def run_other(name, opts):
 
     scene = getattr(gsph.problems, name)(**opts)
     sim, wall, ds = _timed_run(scene)
-    d = sim.diagnostics()
     res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
-               energy_drift=float(abs(d["E_tot"][-1] / d["E_tot"][0] - 1)))
+               energy_drift=_energy_drift(sim))
     if name == "gresho":
         from gsph.problems.blasts import gresho_velocity
         x = ds["x"].values[:, :2]
@@ -105,7 +143,8 @@ def run_other(name, opts):
     else:
         x, rho = ds["x"].values[:, 0], ds["rho"].values
         k = int(np.argmax(rho))
-        res.update(rho_peak=float(rho[k]), x_peak=float(x[k]))
+        res.update(rho_peak=float(rho[k]), x_peak=float(x[k]),
+                   order_kept=bool(np.all(np.diff(x[np.argsort(sim.ids)]) > 0)))
         fig, ax = plt.subplots(figsize=(6, 4))
         ax.plot(x, rho, ".", ms=2, color="C3")
         ax.set(xlabel="x", ylabel=r"$\rho$", xlim=(0.5, 0.9),
@@ -117,9 +156,18 @@ def run_other(name, opts):
     return res
 
 
+def _external():
+    """Problems whose runs live in their own scripts (benchmarks/validation_*.py)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from validation_kh import run_kelvin_helmholtz
+    from validation_leblanc import run_leblanc
+    return {"kelvin_helmholtz": run_kelvin_helmholtz, "leblanc": run_leblanc}
+
+
 def main():
     OUT.mkdir(parents=True, exist_ok=True)
-    wanted = sys.argv[1:] or list(TUBES) + list(BLASTS) + list(OTHER)
+    external = _external()
+    wanted = sys.argv[1:] or list(TUBES) + list(BLASTS) + list(OTHER) + list(external)
     path = OUT / "validation.json"
     results = json.loads(path.read_text()) if path.exists() else {}
     for name in wanted:
@@ -127,8 +175,12 @@ def main():
             res = run_tube(name, TUBES[name])
         elif name in BLASTS:
             res = run_blast(name, BLASTS[name])
-        else:
+        elif name in OTHER:
             res = run_other(name, OTHER[name])
+        elif name in external:
+            res = external[name]()
+        else:
+            raise SystemExit(f"unknown problem {name!r}")
         results[name] = res
         print(json.dumps(res), flush=True)
         path.write_text(json.dumps(results, indent=1))

@@ -21,12 +21,28 @@ def periodic_box(n, dim=3, order=2, seed=1, amp_v=0.1, amp_p=0.2, jitter=0.1, ga
     return gsph.Scene(parts, gsph.Box([0.0] * dim, [1.0] * dim, periodic=True), gamma=gamma)
 
 
-def run_checked(scene, hydro=None, t_end=None):
-    """Run ``scene`` to ``t_end`` (default: its own) and check what every run must keep:
-    positive density and energy, and total energy to round-off (no source acts in these
-    scenes; mirror walls do no work). Returns (sim, snapshot)."""
+def run_checked(scene, hydro=None, t_end=None, keep_order=None):
+    """Run ``scene`` to ``t_end`` (default: its own) step by step and check what every run
+    must keep: after every step u > 0 and all of x, v, u finite, and in 1D (or with
+    ``keep_order=True``) every particle still in its place along x (none passed another);
+    at the end rho, p, u positive and finite, and total energy conserved to round-off (no
+    source acts in these scenes; mirror walls do no work). Returns (sim, snapshot)."""
     sim = gsph.Simulation(scene, hydro=hydro)
-    sim.run(scene.t_end if t_end is None else t_end, progress=False)
+    t_end = scene.t_end if t_end is None else t_end
+    if keep_order is None:
+        keep_order = sim.dim == 1
+    def x_by_id():
+        return sim.pos[np.argsort(sim.ids), 0]
+
+    order = np.argsort(x_by_id(), kind="stable")
+    while sim.time < t_end * (1 - 1e-14):
+        sim.step(min(sim.timestep(), t_end - sim.time))
+        assert np.all(np.isfinite(sim.pos)) and np.all(np.isfinite(sim.vel)), sim.step_count
+        assert np.all(np.isfinite(sim.u)) and np.all(sim.u > 0), sim.step_count
+        if keep_order:
+            x = x_by_id()[order]
+            assert np.all(np.diff(x) > 0), (
+                f"particles passed each other at step {sim.step_count}, t = {sim.time:.4g}")
     ds = sim.snapshot()
     for name in ("rho", "p", "u"):
         assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0), name

@@ -1,7 +1,7 @@
 """Errors of a snapshot against a scene's exact solution."""
 import numpy as np
 
-__all__ = ["exact_profiles", "l1_errors", "binned_profile"]
+__all__ = ["exact_profiles", "l1_errors", "binned_profile", "radial_profile", "front_radius"]
 
 
 def exact_profiles(scene, x, t):
@@ -81,3 +81,47 @@ def binned_profile(ds, field, edges):
     centres = 0.5 * (edges[1:] + edges[:-1])
     with np.errstate(invalid="ignore"):
         return centres, sums / counts
+
+
+def radial_profile(ds, dim, edges):
+    """Bin means of rho, p and the radial velocity v_r against r = |x| (blasts, Noh).
+
+    Returns
+    -------
+    centres : ndarray
+        Bin centres.
+    profile : dict
+        ``"rho"``, ``"p"`` and ``"v_r"``: the mean in each bin (NaN for empty bins).
+    """
+    x = ds["x"].values[:, :dim]
+    r = np.linalg.norm(x, axis=1)
+    v_r = np.einsum("ij,ij->i", ds["v"].values[:, :dim], x) / np.maximum(r, 1e-300)
+    idx = np.digitize(r, edges) - 1
+    ok = (idx >= 0) & (idx < len(edges) - 1)
+    counts = np.bincount(idx[ok], minlength=len(edges) - 1)
+    out = {}
+    for name, vals in (("rho", ds["rho"].values), ("p", ds["p"].values), ("v_r", v_r)):
+        sums = np.bincount(idx[ok], weights=vals[ok], minlength=len(edges) - 1)
+        with np.errstate(invalid="ignore"):
+            out[name] = sums / counts
+    return 0.5 * (edges[1:] + edges[:-1]), out
+
+
+def front_radius(centres, values, level):
+    """The outermost radius where a binned profile crosses ``level`` (linear interpolation
+    between bin centres): the shock of a blast where v_r falls through half its peak, that
+    of the Noh problem where v_r rises through -v0/2. NaN if it never crosses.
+
+    Examples
+    --------
+    >>> front_radius(np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, 2.0, 1.0, 0.0]), 0.5)
+    0.35
+    """
+    q = np.asarray(values, dtype=float) - level
+    ok = np.isfinite(q)
+    c, q = np.asarray(centres, dtype=float)[ok], q[ok]
+    k = np.flatnonzero(np.sign(q[1:]) != np.sign(q[:-1]))
+    if len(k) == 0:
+        return float("nan")
+    k = k[-1]
+    return float(c[k] + q[k] / (q[k] - q[k + 1]) * (c[k + 1] - c[k]))

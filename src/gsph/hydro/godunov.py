@@ -184,15 +184,16 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
             dpL = dpj * offL
             duL = duj * offL
             if limiter == 1:
-                # no new extremum at the interface: each side's state stays between the
-                # two particle values (keeps cold flows next to walls from being compressed
-                # by extrapolated velocities)
-                drR = _bounded(drR, rhoL - rhoR)
-                dpR = _bounded(dpR, pL - pR)
-                duR = _bounded(duR, uL - uR)
-                drL = _bounded(drL, rhoR - rhoL)
-                dpL = _bounded(dpL, pR - pL)
-                duL = _bounded(duL, uR - uL)
+                # no new extremum and no crossing at the interface: each side moves at
+                # most half-way to the other particle's value. Bounding by the whole jump
+                # would let the two states swap, which turns a separating pair (a cold
+                # flow leaving a wall) into a colliding one of the same speed.
+                drR = _bounded(drR, 0.5 * (rhoL - rhoR))
+                dpR = _bounded(dpR, 0.5 * (pL - pR))
+                duR = _bounded(duR, 0.5 * (uL - uR))
+                drL = _bounded(drL, 0.5 * (rhoR - rhoL))
+                dpL = _bounded(dpL, 0.5 * (pR - pL))
+                duL = _bounded(duL, 0.5 * (uR - uL))
             rR = rhoR + drR
             qR = pR + dpR
             rL = rhoL + drL
@@ -278,8 +279,9 @@ class Godunov(Scheme):
         Second-order slope limiter. "i02": the constraint of I02 §3.2 (velocity slopes of
         opposite sign are zeroed); "monotone" (default): the same product test applied to
         the density and pressure slopes too, and each reconstructed state kept between
-        the two particle values; "van_leer": the monotonised-central limiter in the form
-        of Iwasaki & Inutsuka (2011). All three keep the I02 shock switch.
+        its own particle's value and the pair mean (the states never cross);
+        "van_leer": the monotonised-central limiter in the form of Iwasaki & Inutsuka
+        (2011). All three keep the I02 shock switch.
     cfl : float
         Courant factor (default 0.5) of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i: the
         I02 §4 step with the sound speed replaced by a pairwise signal speed

@@ -6,19 +6,19 @@ import gsph
 from conftest import run_checked
 from gsph.compare import l1_errors
 
-# measured L1(rho) at the default resolution (order 1 / order 2): Lax 9.4e-3 / 8.0e-3,
-# Toro-123 1.29e-2 / 5.4e-3; the bounds leave 1.5x room and require order 2 < order 1
+# measured L1(rho) at the default resolution (order 1 / order 2), the same to 2% for the
+# exact, HLLC and two-shock solvers: Lax 9.4e-3 / 8.0e-3, Toro-123 1.29e-2 / 5.4e-3 (5.5e-3
+# HLLC); the bounds leave 1.5x room and require order 2 < order 1
 BOUNDS = {"lax": (1.5e-2, 1.2e-2), "toro123": (2.0e-2, 8.0e-3)}
 
 
+@pytest.mark.parametrize("riemann", ["exact", "hllc", "two_shock"])
 @pytest.mark.parametrize("name", sorted(BOUNDS))
-def test_tube_matches_the_exact_solution(name):
+def test_tube_matches_the_exact_solution(name, riemann):
     errs = []
     for order in (1, 2):
         scene = getattr(gsph.problems, name)()
-        sim, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order))
-        x = ds["x"].values[np.argsort(sim.ids), 0]
-        assert np.all(np.diff(x) > 0), "particles changed order"
+        sim, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order, riemann=riemann))
         lo, hi = scene.box.lo[0], scene.box.hi[0]
         err = l1_errors(ds, scene, x_range=(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)))
         assert err["rho"] < BOUNDS[name][order - 1], (order, err)
