@@ -1,0 +1,118 @@
+"""Kelvin-Helmholtz: the linear growth rate (sharp and finite-thickness, compressible) and
+the growth of the seeded mode in a GSPH run."""
+import math
+
+import numpy as np
+import pytest
+
+import gsph
+from gsph.analytic import kh_growth_rate, kh_sharp_growth_rate, shear_layer_phase_speed
+from gsph.problems.instabilities import kh_mode_amplitude
+
+
+def test_sharp_interface_rate_and_kh_time():
+    # formulation §7: k = 4 pi, dv = 1, rho 1 and 2: sigma = 5.92, KH time 2 pi/sigma = 1.06
+    sigma = kh_sharp_growth_rate(4 * np.pi, 1.0, 1.0, 2.0)
+    assert sigma == pytest.approx(4 * np.pi * math.sqrt(2) / 3, rel=1e-14)
+    assert 2 * np.pi / sigma == pytest.approx(1.06, abs=0.005)
+
+
+def test_thin_layer_at_low_mach_tends_to_the_sharp_rate():
+    sharp = kh_sharp_growth_rate(4 * np.pi, 1.0, 1.0, 2.0)
+    # delta = 0 with gamma P -> inf: the vortex-sheet relation reduces to Chandrasekhar's
+    assert kh_growth_rate(delta=0.0, pressure=1e12) == pytest.approx(sharp, rel=1e-9)
+    # finite thickness: sigma = sharp (1 - a k delta + ...), a first-order correction
+    s1 = kh_growth_rate(delta=1e-4, pressure=1e8)
+    s2 = kh_growth_rate(delta=2e-4, pressure=1e8)
+    assert 0 < 1 - s1 / sharp < 5e-3
+    assert (sharp - s2) == pytest.approx(2 * (sharp - s1), rel=0.02)
+
+
+@pytest.mark.parametrize("mach", [0.5, 1.0, 2.0, 2.7])
+def test_compressible_vortex_sheet_matches_landau(mach):
+    # equal densities and sound speeds c, flows at +-V, dv/c = mach (Landau & Lifshitz,
+    # Fluid Mechanics §84; stable for dv > 2 sqrt(2) c):
+    # sigma^2 = k^2 (c sqrt(c^2 + 4 V^2) - c^2 - V^2)
+    k, cs, v = 2.0, 1.0, 0.5 * mach
+    exact = k * math.sqrt(cs * math.sqrt(cs**2 + 4 * v**2) - cs**2 - v**2)
+    c = shear_layer_phase_speed(k, lambda y: np.where(y < 0, -v, v),
+                                lambda y: np.ones_like(y), 0.0, gamma_p=cs**2, steps=1,
+                                c_guess=0.5j * exact / k + 0.5j * v)
+    assert k * c.imag == pytest.approx(exact, rel=1e-8)
+    assert abs(c.real) < 1e-9
+
+
+def test_tanh_layer_matches_michalke():
+    # Michalke (1964, J. Fluid Mech. 19, 543): U = (1 + tanh y)/2, incompressible, most
+    # unstable at alpha = 0.4446 with alpha c_i = 0.0949, c_r = 1/2
+    def rate(alpha):
+        c = shear_layer_phase_speed(alpha, lambda y: 0.5 * (1 + np.tanh(y)),
+                                    lambda y: np.ones_like(y), 12.0, c_guess=0.5 + 0.2j)
+        return alpha * c.imag, c.real
+
+    best, cr = rate(0.4446)
+    assert best == pytest.approx(0.0949, abs=1e-4)
+    assert cr == pytest.approx(0.5, abs=1e-9)
+    assert rate(0.40)[0] < best and rate(0.49)[0] < best
+
+
+def test_scene_profile_rate_is_converged_and_below_the_sharp_rate():
+    # k delta = 0.31 halves the rate; compressibility (M ~ 0.5-0.7) takes 6 % more
+    sigma = kh_growth_rate()                                  # measured: 2.8259
+    assert kh_growth_rate(steps=200) == pytest.approx(sigma, rel=1e-5)
+    assert kh_growth_rate(pressure=np.inf) > sigma
+    assert 2.7 < sigma < 3.0
+
+
+def _growth_run(n, t_end=1.2, dt_out=0.02):
+    """Run the scene at resolution n with the default scheme, recording the mode amplitude;
+    checks what run_checked (tests/conftest.py) checks, which cannot record a history."""
+    scene = gsph.problems.kelvin_helmholtz(n=n)
+    sim = gsph.Simulation(scene)
+    t, amp, next_out = [], [], 0.0
+    while True:
+        if sim.time >= next_out - 1e-12 or sim.time >= t_end * (1 - 1e-14):
+            ds = sim.snapshot()
+            t.append(sim.time)
+            amp.append(kh_mode_amplitude(ds["x"].values, ds["v"].values,
+                                         ds["m"].values / ds["rho"].values))
+            while next_out <= sim.time + 1e-12:
+                next_out += dt_out
+        if sim.time >= t_end * (1 - 1e-14):
+            break
+        sim.step(min(sim.timestep(), t_end - sim.time))
+    for name in ("rho", "p", "u"):
+        assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0), name
+    assert np.all(np.isfinite(ds["x"].values)) and np.all(np.isfinite(ds["v"].values))
+    e = sim.diagnostics()["E_tot"].values
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    return scene, np.array(t), np.array(amp)
+
+
+def _fit(t, amp, window=(0.5, 1.2)):
+    sel = (t >= window[0]) & (t <= window[1])
+    return float(np.polyfit(t[sel], np.log(amp[sel]), 1)[0])
+
+
+def test_seeded_mode_grows_and_its_rate_converges_towards_linear_theory():
+    # Fit window t in [0.5, 1.2]: the seed v_y = 0.01 sin(4 pi x) is not the eigenmode;
+    # its amplitude first falls (minimum at t = 0.44-0.46 for n = 32, 64, 128) and grows
+    # exponentially after; at t = 1.2 the amplitude is < 0.03, below the nonlinear level
+    # (displacement k A/sigma ~ 0.3 at A ~ 0.07; at n = 128 the mode saturates at 0.036,
+    # t = 1.6), so the window is linear.
+    # Measured (default Godunov, one thread; this test ~55 s on a loaded core):
+    #   sigma_linear = 2.83 (kh_growth_rate: step density, delta = 0.025, compressible)
+    #   sigma_fit: n = 32: 0.48; n = 64: 1.11; n = 128: 1.60 (benchmarks/validation_kh.py)
+    # GSPH's numerical shear dissipation at these resolutions keeps the rate well below
+    # linear theory (39 % of it at n = 64, 57 % at n = 128; 20 % is out of reach of CI
+    # and of a 10-minute run). Asserted: the mode grows, its rate rises with n and does
+    # not exceed linear theory.
+    scene, t, amp = _growth_run(64)
+    ref = scene.reference
+    sigma_lin = kh_growth_rate(delta=ref["delta"], rho_dense=ref["rho_dense"])
+    sigma64 = _fit(t, amp)
+    _, t32, amp32 = _growth_run(32)
+    sigma32 = _fit(t32, amp32)
+    assert amp[-1] > 1.3 * amp.min()
+    assert 0.25 * sigma_lin < sigma64 < 1.2 * sigma_lin
+    assert sigma32 < sigma64
