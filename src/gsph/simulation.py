@@ -399,7 +399,7 @@ class Simulation:
         density of its start (operator splitting).
 
         Where the step would leave a particle with u <= 0 (a cold particle next to a
-        strong pressure jump is pushed past v* within one CFL step), it is retried with
+        strong pressure jump pushed past v* by a step too long for it), it is retried with
         half the step, up to ``MAX_HALVINGS`` times; each try is a complete conservative
         step, so energy and momentum stay conserved to round-off. If the step still fails
         (a non-finite or non-positive result raises :class:`SimulationError`) or is

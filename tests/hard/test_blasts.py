@@ -16,9 +16,9 @@ from gsph.compare import front_radius, radial_profile
 SOLVERS = ["exact", "hllc", "two_shock"]
 
 
-def _blast(scene, order, riemann="exact"):
+def _blast(scene, hydro):
     """Run; return (radial bin centres, profile, exact shock radius, snapshot)."""
-    sim, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order, riemann=riemann))
+    sim, ds = run_checked(scene, hydro=hydro)
     ref = scene.reference
     if ref["kind"] == "sedov":
         rs = gsph.analytic.sedov([0.0], sim.time, ref["energy"], ref["rho0"], ref["gamma"],
@@ -35,7 +35,8 @@ def _blast(scene, order, riemann="exact"):
 @pytest.mark.parametrize("riemann", SOLVERS)
 @pytest.mark.parametrize("order", [1, 2])
 def test_sedov_1d(order, riemann):
-    c, prof, rs, _ = _blast(gsph.problems.sedov(n=200, dim=1), order, riemann)
+    c, prof, rs, _ = _blast(gsph.problems.sedov(n=200, dim=1),
+                            gsph.hydro.Godunov(order=order, riemann=riemann))
     assert abs(front_radius(c, prof["v_r"], 0.5 * np.nanmax(prof["v_r"])) / rs - 1) < 0.02
     assert 2.8 < np.nanmax(prof["rho"]) < 4.0
 
@@ -43,7 +44,7 @@ def test_sedov_1d(order, riemann):
 @pytest.mark.parametrize("dim,n", [(2, 32), (3, 20)])
 @pytest.mark.parametrize("order", [1, 2])
 def test_sedov_2d_3d_shock_radius(dim, n, order):
-    c, prof, rs, _ = _blast(gsph.problems.sedov(n=n, dim=dim), order)
+    c, prof, rs, _ = _blast(gsph.problems.sedov(n=n, dim=dim), gsph.hydro.Godunov(order=order))
     assert abs(front_radius(c, prof["v_r"], 0.5 * np.nanmax(prof["v_r"])) / rs - 1) < 0.03
     # the density peak: a lattice spacing or two behind the shock, compressed at least 1.3x
     k = np.nanargmax(prof["rho"])
@@ -51,26 +52,32 @@ def test_sedov_2d_3d_shock_radius(dim, n, order):
 
 
 # measured post-shock density (median over 0.3-0.8 r_s) and shock radius / exact - 1: 1D
-# n=200: 4.00, +0.1% for every order and solver; 2D octant n=60: 14.40 / 14.46 (exact 16),
-# +12.5% / +12.0% (the front is smeared over the ~2 spacings); 3D octant n=32: see below
+# n=200: 4.00, +0.1% for every order and solver
 @pytest.mark.parametrize("riemann", SOLVERS)
 @pytest.mark.parametrize("order", [1, 2])
 def test_noh_1d(order, riemann):
-    c, prof, rs, ds = _blast(gsph.problems.noh(n=200, dim=1), order, riemann)
+    c, prof, rs, ds = _blast(gsph.problems.noh(n=200, dim=1),
+                             gsph.hydro.Godunov(order=order, riemann=riemann))
     r = np.abs(ds["x"].values[:, 0])
     sel = (r > 0.3 * rs) & (r < 0.8 * rs)
     assert np.median(ds["rho"].values[sel]) == pytest.approx(4.0, rel=0.02)
     assert abs(front_radius(c, prof["v_r"], -0.5) / rs - 1) < 0.02
 
 
-NOH_MULTI_D = {2: (60, 16.0, 0.15, 0.2), 3: (32, 64.0, None, None)}
+# (n, eta, exact post-shock density, tolerance of the density, tolerance of the radius).
+# Measured (order 1 / order 2): 2D octant n=60, eta 1: 14.40 / 14.46, +12.5% / +12.0%;
+# 3D octant n=32 inside r < 0.9, eta 0.7: 41.9 (order 2), +22%. At these resolutions the
+# shock is smeared over a large part of r_s (with eta = 1 the 3D front does not even form
+# a plateau: 24.4); the 10% of the validation page needs 100 particles across [-1, 1].
+NOH_MULTI_D = {2: (60, 1.0, 16.0, 0.15, 0.2), 3: (32, 0.7, 64.0, 0.45, 0.35)}
 
 
 @pytest.mark.parametrize("order", [1, 2])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_noh_2d_3d_octant(dim, order):
-    n, rho_post, tol_rho, tol_front = NOH_MULTI_D[dim]
-    c, prof, rs, ds = _blast(gsph.problems.noh(n=n, dim=dim, octant=True), order)
+    n, eta, rho_post, tol_rho, tol_front = NOH_MULTI_D[dim]
+    scene = gsph.problems.noh(n=n, dim=dim, octant=True, radius=0.9)
+    c, prof, rs, ds = _blast(scene, gsph.hydro.Godunov(order=order, eta=eta))
     r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
     sel = (r > 0.3 * rs) & (r < 0.8 * rs)
     assert np.median(ds["rho"].values[sel]) == pytest.approx(rho_post, rel=tol_rho)
@@ -100,18 +107,18 @@ def test_noh_octant_is_the_full_problem():
     np.testing.assert_allclose(u_o, u_f, rtol=1e-2)
 
 
-def test_cold_neighbours_of_a_hot_spot_survive_the_first_step():
-    """A kernel-size hot spot in gas 1e8 times colder: the full CFL step would push the cold
-    neighbours past v* (u < 0); the step is halved until every u stays positive."""
+def test_a_too_long_step_next_to_a_hot_spot_is_halved():
+    """A kernel-size hot spot in gas 1e8 times colder, stepped with 10 times its CFL step:
+    that step would push the cold neighbours past v* (u < 0), so it is halved (here once:
+    measured 5.0 CFL steps) until every u stays positive, conserving energy."""
     scene = gsph.problems.sedov(n=24, dim=2, p0=1e-8)
     sim = gsph.Simulation(scene)
     cfl_dt = sim.timestep()
-    sim.run(0.01, progress=False)
-    d = sim.diagnostics()
-    assert d["dt"].values[1] < cfl_dt  # the first step was shortened
+    sim.step(10 * cfl_dt)
+    assert cfl_dt < sim.last_dt < 10 * cfl_dt
     assert np.all(sim.u > 0)
-    e = d["E_tot"].values
-    assert np.max(np.abs(e / e[0] - 1)) < 1e-12
+    e = sim.diagnostics()["E_tot"].values
+    assert abs(e[-1] / e[0] - 1) < 1e-12
 
 
 def _gresho_l1(n, order):
