@@ -29,12 +29,15 @@ BLASTS = {"sedov_1d": ("sedov", dict(n=800, dim=1)),
           "sedov_3d": ("sedov", dict(n=40, dim=3)),
           "noh_1d": ("noh", dict(n=800, dim=1)),
           "noh_2d": ("noh", dict(n=200, dim=2, octant=True, radius=0.9)),
-          "noh_3d": ("noh", dict(n=96, dim=3, octant=True, radius=0.9))}
+          "noh_3d": ("noh", dict(n=96, dim=3, octant=True, radius=0.9)),
+          # eta 0.7: a force kernel of 0.7 the width (the default Gaussian of width sqrt2 h,
+          # eta = 1, has the standard deviation of a whole lattice spacing)
+          "noh_3d_eta0.7": ("noh", dict(n=96, dim=3, octant=True, radius=0.9), dict(eta=0.7))}
 OTHER = {"woodward_colella": dict(n=1600), "gresho": dict(n=96)}
 
 
-def _timed_run(scene, order=2):
-    sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order))
+def _timed_run(scene, order=2, **options):
+    sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order, **options))
     t0 = time.perf_counter()
     sim.run(scene.t_end, progress=True)
     return sim, time.perf_counter() - t0, sim.snapshot()
@@ -84,9 +87,9 @@ def run_tube(name, opts):
 
 
 def run_blast(name, spec):
-    kind, opts = spec
+    kind, opts, hydro_opts = (spec + ({},))[:3]
     scene = getattr(gsph.problems, kind)(**opts)
-    sim, wall, ds = _timed_run(scene)
+    sim, wall, ds = _timed_run(scene, **hydro_opts)
     ref = scene.reference
     dim = ref["dim"]
     if kind == "sedov":
@@ -96,13 +99,16 @@ def run_blast(name, spec):
         def exact(r):
             return gsph.analytic.noh(r, sim.time, dim, ref["gamma"])
     rs = float(exact([0.0])["r_shock"])
-    c, prof = radial_profile(ds, dim, np.linspace(0, 1.5 * rs, 61))
+    # bins of about one initial lattice spacing (at least 30 inside 1.5 r_s)
+    spacing = (np.prod(scene.box.hi[:dim] - scene.box.lo[:dim]) / scene.particles.n) ** (1 / dim)
+    nbin = int(np.clip(1.5 * rs / spacing, 30, 400))
+    c, prof = radial_profile(ds, dim, np.linspace(0, 1.5 * rs, nbin + 1))
     level = 0.5 * np.nanmax(prof["v_r"]) if kind == "sedov" else -0.5 * ref["v0"]
     r_front = front_radius(c, prof["v_r"], level)
     r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
     inside = r < rs
     res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
-               r_shock_exact=rs, r_shock=r_front, r_shock_rel=r_front / rs - 1,
+               eta=sim.hydro.eta, r_shock_exact=rs, r_shock=r_front, r_shock_rel=r_front / rs - 1,
                r_density_peak=float(c[np.nanargmax(prof["rho"])]),
                rho_peak_binned=float(np.nanmax(prof["rho"])),
                l1_rho_inside=float(np.mean(np.abs(ds["rho"].values[inside]

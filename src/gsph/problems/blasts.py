@@ -21,7 +21,8 @@ def sedov(n=32, dim=3, energy=1.0, gamma=5.0 / 3.0, rho0=1.0, p0=1e-6, t_end=Non
     lattice spacing's width (a kernel-size spot); the ambient pressure ``p0`` is tiny
     (Mach ~ 1e3 at t = 0.1). ``t_end`` defaults to 0.1 in 1D and 2D and 0.05 in 3D (for
     gamma 5/3 the shock is then at r = 0.24, 0.36 and 0.35: clear of the box edge and its
-    periodic images). Reference: :func:`gsph.analytic.sedov`. The box is periodic,
+    periodic images). Reference: Sedov (1959), Taylor (1950), the similarity solution
+    :func:`gsph.analytic.sedov`. The box is periodic,
     or open with ``periodic=False`` (the lattice's edge then slowly expands into vacuum,
     far from the blast; needed to switch on self-gravity, which has no periodic form).
     """
@@ -48,8 +49,8 @@ def noh(n=32, dim=2, gamma=5.0 / 3.0, rho0=1.0, v0=1.0, u0=1e-6, t_end=0.6, smoo
         octant=False, radius=None):
     """Noh implosion: cold gas on the lattice in [-1, 1]^d (open boundaries) falling onto
     the centre at speed ``v0``. The outer edge moves in at v0 without disturbing the
-    interior, so the solution is exact inside r < 1 - v0 t. Reference:
-    :func:`gsph.analytic.noh`.
+    interior, so the solution is exact inside r < 1 - v0 t. Reference: Noh (1987,
+    J. Comput. Phys. 72, 78), :func:`gsph.analytic.noh`.
 
     ``smooth``: the inflow speed ramps up as v0 tanh(r / (smooth dx)) over the first
     lattice spacings dx; default 2 in 1D (where the problem is two cold streams colliding:

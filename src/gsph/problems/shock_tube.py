@@ -180,8 +180,9 @@ def i02_extreme(n=200, dim=1, **kwargs):
 
 
 def pressure_ratio(n=100, dim=1, smooth=1.0, **kwargs):
-    """Pressure ratio 1e10: rho 1 | 1, p 1000 | 1e-7, gamma 1.4 (Mach 6e4), t_end 0.012;
-    P* = 460.89, shell density 6. The jump is a tanh ramp of one spacing (``smooth``, see
+    """Pressure ratio 1e10 (formulation §7, after the extreme tubes of Inutsuka 2002):
+    rho 1 | 1, p 1000 | 1e-7, gamma 1.4 (Mach 6e4), t_end 0.012; P* = 460.89, shell
+    density 6. The jump is a tanh ramp of one spacing (``smooth``, see
     :func:`shock_tube`): with a sharp jump second order lets two of the first shocked
     particles pass each other."""
     return shock_tube(dict(rho=1.0, p=1000.0), dict(rho=1.0, p=1e-7), n=n, gamma=1.4, dim=dim,
@@ -189,8 +190,9 @@ def pressure_ratio(n=100, dim=1, smooth=1.0, **kwargs):
 
 
 def cold_collision(n=100, dim=1, gamma=1.4, smooth=2.0, **kwargs):
-    """Two cold streams colliding: rho 1, p 1e-8, v = +1 | -1 (Mach 1e4), t_end 0.4; a
-    wall shock at speed 0.2 (gamma 1.4) leaves gas at rest with P* = 1.2, rho = 6. The
+    """Two cold streams colliding (the wall shock of Noh 1987 in its symmetric form):
+    rho 1, p 1e-8, v = +1 | -1 (Mach 1e4), t_end 0.4; a wall shock at speed 0.2 (gamma
+    1.4) leaves gas at rest with P* = 1.2, rho = 6. The
     velocity jump is a tanh ramp of two spacings (``smooth``, see :func:`shock_tube`):
     with a sharp jump the two particles at the collision point pass each other in the
     first steps, before any neighbour can stop them."""
