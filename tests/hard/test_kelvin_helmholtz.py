@@ -103,6 +103,8 @@ def test_seeded_mode_grows_and_its_rate_converges_towards_linear_theory():
     # Measured (default Godunov, one thread; this test ~55 s on a loaded core):
     #   sigma_linear = 2.83 (kh_growth_rate: step density, delta = 0.025, compressible)
     #   sigma_fit: n = 32: 0.48; n = 64: 1.11; n = 128: 1.60 (benchmarks/validation_kh.py)
+    #   and n = 192: 1.86 (748 s to t = 1.2): the deficit falls as ~n^-0.5, so 20 % would
+    #   need n ~ 500
     # GSPH's numerical shear dissipation at these resolutions keeps the rate well below
     # linear theory (39 % of it at n = 64, 57 % at n = 128; 20 % is out of reach of CI
     # and of a 10-minute run). Asserted: the mode grows, its rate rises with n and does
