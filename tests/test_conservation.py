@@ -6,14 +6,17 @@ import gsph
 from conftest import periodic_box
 
 
-@pytest.mark.parametrize("order,interpolation,riemann", [
-    (1, "linear", "exact"), (2, "cubic", "exact"), (2, "none", "hllc"),
-    (2, "linear", "two_shock")])
-def test_periodic_3d_box_conserves_energy_and_momentum(order, interpolation, riemann):
+@pytest.mark.parametrize("order,interpolation,riemann,predictor", [
+    (1, "linear", "exact", "characteristic"), (2, "cubic", "exact", "characteristic"),
+    (2, "none", "hllc", "characteristic"), (2, "linear", "two_shock", "characteristic"),
+    (2, "cubic", "exact", "hancock")])
+def test_periodic_3d_box_conserves_energy_and_momentum(order, interpolation, riemann,
+                                                       predictor):
     scene = periodic_box(10, dim=3)
     sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(order=order,
                                                           interpolation=interpolation,
-                                                          riemann=riemann))
+                                                          riemann=riemann,
+                                                          predictor=predictor))
     sim.run(10.0, max_steps=50, progress=False)
     assert sim.step_count == 50
     d = sim.diagnostics()

@@ -48,6 +48,16 @@ def test_second_order_godunov_converges_at_second_order():
     assert errs[-1] < 2e-3
 
 
+def test_hancock_predictor_converges_at_second_order():
+    """Measured: 2.35e-2, 6.65e-3, 2.21e-3 at n = 64, 128, 256 (order 1.71): less accurate
+    on sound waves than the characteristic states of I02, which it trades for no
+    dissipation of steady shear."""
+    slope, errs = _order(gsph.hydro.Godunov(order=2, predictor="hancock",
+                                            kernel=Gaussian(q_max=4.0)), [64, 128, 256])
+    assert slope >= 1.5, errs
+    assert errs[-1] < 4e-3
+
+
 def test_first_order_godunov_converges_at_first_order():
     """Measured: 0.135, 0.072, 0.037 at n = 64, 128, 256 (order 0.94)."""
     slope, errs = _order(gsph.hydro.Godunov(order=1, kernel=Gaussian(q_max=4.0)),

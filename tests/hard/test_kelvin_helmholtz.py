@@ -1,5 +1,6 @@
 """Kelvin-Helmholtz: the linear growth rate (sharp and finite-thickness, compressible) and
 the growth of the seeded mode in a GSPH run."""
+import functools
 import math
 
 import numpy as np
@@ -64,11 +65,12 @@ def test_scene_profile_rate_is_converged_and_below_the_sharp_rate():
     assert 2.7 < sigma < 3.0
 
 
-def _growth_run(n, t_end=1.2, dt_out=0.02):
-    """Run the scene at resolution n with the default scheme, recording the mode amplitude;
-    checks what run_checked (tests/conftest.py) checks, which cannot record a history."""
+def _growth_run(n, t_end=1.2, dt_out=0.02, hydro=None):
+    """Run the scene at resolution n (default scheme unless ``hydro``), recording the mode
+    amplitude; checks what run_checked (tests/conftest.py) checks, which cannot record a
+    history."""
     scene = gsph.problems.kelvin_helmholtz(n=n)
-    sim = gsph.Simulation(scene)
+    sim = gsph.Simulation(scene, hydro=hydro)
     t, amp, next_out = [], [], 0.0
     while True:
         if sim.time >= next_out - 1e-12 or sim.time >= t_end * (1 - 1e-14):
@@ -87,6 +89,13 @@ def _growth_run(n, t_end=1.2, dt_out=0.02):
     e = sim.diagnostics()["E_tot"].values
     assert np.max(np.abs(e / e[0] - 1)) < 1e-12
     return scene, np.array(t), np.array(amp)
+
+
+@functools.lru_cache(maxsize=None)
+def _default_rate(n):
+    """(scene, fitted rate) of the default scheme at resolution n (run once per session)."""
+    scene, t, amp = _growth_run(n)
+    return scene, t, amp, _fit(t, amp)
 
 
 def _fit(t, amp, window=(0.5, 1.2)):
@@ -109,12 +118,23 @@ def test_seeded_mode_grows_and_its_rate_converges_towards_linear_theory():
     # linear theory (39 % of it at n = 64, 57 % at n = 128; 20 % is out of reach of CI
     # and of a 10-minute run). Asserted: the mode grows, its rate rises with n and does
     # not exceed linear theory.
-    scene, t, amp = _growth_run(64)
+    scene, t, amp, sigma64 = _default_rate(64)
     ref = scene.reference
     sigma_lin = kh_growth_rate(delta=ref["delta"], rho_dense=ref["rho_dense"])
-    sigma64 = _fit(t, amp)
-    _, t32, amp32 = _growth_run(32)
-    sigma32 = _fit(t32, amp32)
+    sigma32 = _default_rate(32)[3]
     assert amp[-1] > 1.3 * amp.min()
     assert 0.25 * sigma_lin < sigma64 < 1.2 * sigma_lin
     assert sigma32 < sigma64
+
+
+def test_hancock_states_let_the_mode_grow_faster():
+    """The I02 characteristic states leave a jump of ~c dt |grad v| across every sheared
+    pair, which the Riemann solver dissipates; MUSCL-Hancock states leave none.
+    Measured at n = 64: sigma 1.86 against 1.11 with the default states (linear 2.83);
+    n = 128: see the validation page."""
+    scene, t, amp = _growth_run(64, hydro=gsph.hydro.Godunov(predictor="hancock"))
+    sigma = _fit(t, amp)
+    sigma_lin = kh_growth_rate(delta=scene.reference["delta"],
+                               rho_dense=scene.reference["rho_dense"])
+    assert 0.5 * sigma_lin < sigma < 1.2 * sigma_lin
+    assert sigma > 1.4 * _default_rate(64)[3]

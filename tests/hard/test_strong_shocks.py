@@ -2,7 +2,7 @@
 
 The I02 extreme tube (p 3000 | 1e-7, gamma 5/3, Mach 1e5), a pressure ratio of 1e10
 (gamma 1.4, Mach 6e4) and two colliding cold streams (Mach 1e4) with 100 particles on the
-left, for both orders and every Riemann solver: after every step u > 0, everything finite
+left, for both orders (second order with both predictors) and every Riemann solver: after every step u > 0, everything finite
 and every particle still in its place (``run_checked``); energy conserved to round-off
 (mirror walls do no work); the shocked plateau within 2% of the exact Riemann solution.
 """
@@ -23,13 +23,14 @@ CASES = {
 
 
 @pytest.mark.parametrize("riemann", ["exact", "hllc", "two_shock"])
-@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("order,predictor", [(1, "characteristic"), (2, "characteristic"),
+                                             (2, "hancock")])
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_strong_shock_is_stable_and_accurate(case, order, riemann):
+def test_strong_shock_is_stable_and_accurate(case, order, predictor, riemann):
     make, t_end, shell = CASES[case]
     scene = make()
-    _, ds = run_checked(scene, hydro=gsph.hydro.Godunov(order=order, riemann=riemann),
-                        t_end=t_end)
+    hydro = gsph.hydro.Godunov(order=order, riemann=riemann, predictor=predictor)
+    _, ds = run_checked(scene, hydro=hydro, t_end=t_end)
     x = ds["x"].values[:, 0]
     sel = (x > shell[0]) & (x < shell[1])
     exact = exact_profiles(scene, np.array([0.5 * sum(shell)]), t_end)

@@ -32,6 +32,7 @@ __all__ = ["Godunov"]
 
 INTERPOLATIONS = {"none": 0, "linear": 1, "cubic": 2}
 LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
+PREDICTORS = {"characteristic": 0, "hancock": 1}
 
 
 @numba.njit(cache=True, inline="always")
@@ -71,12 +72,16 @@ def _v2_moments(a, b, c, d, h2):
 
 @hot_loop
 def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, gamma,
-                order, interp, solver, limiter, c_shock, dim, norm, q_max, g_out, w_out):
+                order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max, g_out,
+                w_out):
     """For every pair: V2_ij, the Riemann states, (P*, v*); writes P* G_ij and P* v* e.G_ij.
 
-    Second order (I02 §3.2): each side is its linear profile averaged over the domain of
-    dependence c Δt next to the interface s*, evaluated at s* ± c Δt/2 and kept inside the
-    pair segment; velocity slopes of opposite sign are zeroed, all slopes are zeroed where
+    Second order, ``predictor`` 0 (I02 §3.2): each side is its linear profile averaged over
+    the domain of dependence c Δt next to the interface s*, evaluated at s* ± c Δt/2 and
+    kept inside the pair segment. ``predictor`` 1 (MUSCL-Hancock, van Leer 1984; Toro 2009
+    §14.4, in Lagrangian form): each side is its linear profile at s*, advanced by Δt/2
+    with its own gradients, drho = -rho div v, dP = -gamma P div v, du = -e.grad P / rho.
+    Velocity slopes of opposite sign are zeroed, all slopes are zeroed where
     C_shock e.(v_j - v_i) > min(c_i, c_j); a pair whose reconstructed density or pressure
     is not positive falls back to first order.
     """
@@ -175,8 +180,12 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
                 dui = _mc_slope(dui, uR - uL, rr)
                 duj = _mc_slope(duj, uR - uL, rr)
             half = 0.5 * rr
-            offR = min(sstar + 0.5 * c[i] * dt, half) - half
-            offL = max(sstar - 0.5 * c[j] * dt, -half) + half
+            if predictor == 0:
+                offR = min(sstar + 0.5 * c[i] * dt, half) - half
+                offL = max(sstar - 0.5 * c[j] * dt, -half) + half
+            else:
+                offR = sstar - half
+                offL = sstar + half
             drR = dri * offR
             dpR = dpi * offR
             duR = dui * offR
@@ -194,6 +203,17 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
                 drL = _bounded(drL, 0.5 * (rhoR - rhoL))
                 dpL = _bounded(dpL, 0.5 * (pR - pL))
                 duL = _bounded(duL, 0.5 * (uR - uL))
+            if predictor == 1:
+                # the half-step change, after the limiter (which bounds the spatial part)
+                hdt = 0.5 * dt
+                divi = grad_v[i, 0, 0] + grad_v[i, 1, 1] + grad_v[i, 2, 2]
+                divj = grad_v[j, 0, 0] + grad_v[j, 1, 1] + grad_v[j, 2, 2]
+                drR -= hdt * rhoR * divi
+                dpR -= hdt * gamma * pR * divi
+                duR -= hdt * dpi / rhoR
+                drL -= hdt * rhoL * divj
+                dpL -= hdt * gamma * pL * divj
+                duL -= hdt * dpj / rhoL
             rR = rhoR + drR
             qR = pR + dpR
             rL = rhoL + drL
@@ -282,6 +302,14 @@ class Godunov(Scheme):
         its own particle's value and the pair mean (the states never cross);
         "van_leer": the monotonised-central limiter in the form of Iwasaki & Inutsuka
         (2011). All three keep the I02 shock switch.
+    predictor : {"characteristic", "hancock"}
+        Second-order states at the half step. "characteristic" (default, I02 §3.2): each
+        linear profile averaged over the sound-crossing distance c Δt next to the
+        interface. "hancock": the profile at the interface advanced by Δt/2 with the
+        particle's own gradients (MUSCL-Hancock in Lagrangian form). The first leaves a
+        jump of about c Δt |grad v| between the two states of a steadily sheared pair,
+        which the Riemann solver dissipates; the second leaves none (in the
+        Kelvin-Helmholtz test the mode then grows faster, see :doc:`/validation`).
     cfl : float
         Courant factor (default 0.5) of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i: the
         I02 §4 step with the sound speed replaced by a pairwise signal speed
@@ -305,7 +333,8 @@ class Godunov(Scheme):
     name = "godunov"
 
     def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
-                 c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None):
+                 c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None,
+                 predictor="characteristic"):
         if order not in (1, 2):
             raise ValueError(f"order must be 1 or 2, got {order!r}")
         if interpolation not in INTERPOLATIONS:
@@ -315,6 +344,9 @@ class Godunov(Scheme):
         if limiter not in LIMITERS:
             raise ValueError(f"unknown limiter {limiter!r}; choose one of {sorted(LIMITERS)}")
         self.limiter = limiter
+        if predictor not in PREDICTORS:
+            raise ValueError(f"unknown predictor {predictor!r}; choose one of {sorted(PREDICTORS)}")
+        self.predictor = predictor
         self.c_shock = check_number("c_shock", c_shock, 0.0, math.inf)
         self._set_common(cfl, eta, c_smooth, kernel)
         self.order = int(order)
@@ -329,7 +361,8 @@ class Godunov(Scheme):
     def config(self):
         """Options as a plain dict (for snapshots and checkpoints)."""
         return dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
-                    riemann=self.riemann, limiter=self.limiter, cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
+                    riemann=self.riemann, limiter=self.limiter, predictor=self.predictor,
+                    cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
                     c_smooth=self.c_smooth, kernel=self.kernel.name, q_max=self.kernel.q_max)
 
     def accelerations(self, pairs, state, dt, n_rows):
@@ -340,7 +373,8 @@ class Godunov(Scheme):
         pair_fluxes(npair, pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, state.c,
                     state.vel, state.h, state.grad_rho, state.grad_p, state.grad_v, dt,
                     state.gamma, self.order, INTERPOLATIONS[self.interpolation], self.solver,
-                    LIMITERS[self.limiter], self.c_shock, state.dim, state.norm, self.kernel.q_max, g, w)
+                    LIMITERS[self.limiter], PREDICTORS[self.predictor], self.c_shock, state.dim,
+                    state.norm, self.kernel.q_max, g, w)
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
         gather_pair_terms(2 * npair, n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
@@ -348,5 +382,6 @@ class Godunov(Scheme):
         return acc, work
 
     def __repr__(self):
+        extra = "" if self.predictor == "characteristic" else f", predictor={self.predictor!r}"
         return (f"Godunov(order={self.order}, interpolation={self.interpolation!r}, "
-                f"riemann={self.riemann!r}, limiter={self.limiter!r}, cfl={self.cfl})")
+                f"riemann={self.riemann!r}, limiter={self.limiter!r}, cfl={self.cfl}{extra})")
