@@ -309,7 +309,7 @@ class Godunov(Scheme):
         particle's own gradients (MUSCL-Hancock in Lagrangian form). The first leaves a
         jump of about c Δt |grad v| between the two states of a steadily sheared pair,
         which the Riemann solver dissipates; the second leaves none (in the
-        Kelvin-Helmholtz test the mode then grows faster, see :doc:`/validation`).
+        Kelvin-Helmholtz test the mode then grows faster, see :ref:`validation`).
     cfl : float
         Courant factor (default 0.5) of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i: the
         I02 §4 step with the sound speed replaced by a pairwise signal speed
