@@ -17,39 +17,13 @@ import numpy as np
 
 import gsph
 from gsph.analytic import kh_growth_rate, kh_sharp_growth_rate
-from gsph.problems.instabilities import kh_mode_amplitude
+from gsph.problems.instabilities import fit_growth_rate, kh_amplitude_history
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "validation"
 
 #: Defaults: n = 128 (N = 24 663, 1368 steps) took 526 s to t = 2 on one (shared) core;
 #: measured sigma = 1.60 over the fit window against the linear 2.82.
 KH_OPTS = dict(n=128, t_end=2.0, dt_out=0.02, fit_window=(0.5, 1.2))
-
-
-def kh_history(sim, t_end, dt_out):
-    """Step ``sim`` to ``t_end``, recording (t, mode amplitude) at the first step past
-    every multiple of ``dt_out`` (volumes m/rho from the step's own density)."""
-    t, amp = [], []
-    next_out = sim.time
-    while True:
-        if sim.time >= next_out - 1e-12 or sim.time >= t_end * (1 - 1e-14):
-            ds = sim.snapshot()
-            t.append(sim.time)
-            amp.append(kh_mode_amplitude(ds["x"].values, ds["v"].values,
-                                         ds["m"].values / ds["rho"].values))
-            while next_out <= sim.time + 1e-12:
-                next_out += dt_out
-        if sim.time >= t_end * (1 - 1e-14):
-            break
-        sim.step(min(sim.timestep(), t_end - sim.time))
-    return np.array(t), np.array(amp)
-
-
-def fit_growth(t, amp, window):
-    """Least-squares slope of ln(amplitude) against t over ``window`` = (t0, t1)."""
-    sel = (t >= window[0]) & (t <= window[1])
-    slope, icept = np.polyfit(t[sel], np.log(amp[sel]), 1)
-    return float(slope), float(icept)
 
 
 PREDICTORS = ("characteristic", "hancock")
@@ -60,11 +34,11 @@ def _run(o, predictor):
     scene = gsph.problems.kelvin_helmholtz(n=o["n"], t_end=o["t_end"])
     sim = gsph.Simulation(scene, hydro=gsph.hydro.Godunov(predictor=predictor))
     t0 = time.perf_counter()
-    t, amp = kh_history(sim, o["t_end"], o["dt_out"])
+    t, amp = kh_amplitude_history(sim, o["t_end"], o["dt_out"])
     wall = time.perf_counter() - t0
     ds = sim.snapshot()
     d = sim.diagnostics()
-    sigma, icept = fit_growth(t, amp, o["fit_window"])
+    sigma, icept = fit_growth_rate(t, amp, o["fit_window"])
     return dict(predictor=predictor, n_particles=scene.particles.n, steps=sim.step_count,
                 wall_s=wall, sigma_measured=sigma, fit_intercept=icept,
                 amplitude_max=float(amp.max()), t_amplitude_max=float(t[np.argmax(amp)]),

@@ -8,7 +8,7 @@ import pytest
 
 import gsph
 from gsph.analytic import kh_growth_rate, kh_sharp_growth_rate, shear_layer_phase_speed
-from gsph.problems.instabilities import kh_mode_amplitude
+from gsph.problems.instabilities import fit_growth_rate, kh_amplitude_history
 
 
 def test_sharp_interface_rate_and_kh_time():
@@ -67,28 +67,17 @@ def test_scene_profile_rate_is_converged_and_below_the_sharp_rate():
 
 def _growth_run(n, t_end=1.2, dt_out=0.02, hydro=None):
     """Run the scene at resolution n (default scheme unless ``hydro``), recording the mode
-    amplitude; checks what run_checked (tests/conftest.py) checks, which cannot record a
-    history."""
+    amplitude; checks at the end what run_checked (tests/conftest.py) checks."""
     scene = gsph.problems.kelvin_helmholtz(n=n)
     sim = gsph.Simulation(scene, hydro=hydro)
-    t, amp, next_out = [], [], 0.0
-    while True:
-        if sim.time >= next_out - 1e-12 or sim.time >= t_end * (1 - 1e-14):
-            ds = sim.snapshot()
-            t.append(sim.time)
-            amp.append(kh_mode_amplitude(ds["x"].values, ds["v"].values,
-                                         ds["m"].values / ds["rho"].values))
-            while next_out <= sim.time + 1e-12:
-                next_out += dt_out
-        if sim.time >= t_end * (1 - 1e-14):
-            break
-        sim.step(min(sim.timestep(), t_end - sim.time))
+    t, amp = kh_amplitude_history(sim, t_end, dt_out)
+    ds = sim.snapshot()
     for name in ("rho", "p", "u"):
         assert np.all(np.isfinite(ds[name].values)) and np.all(ds[name].values > 0), name
     assert np.all(np.isfinite(ds["x"].values)) and np.all(np.isfinite(ds["v"].values))
     e = sim.diagnostics()["E_tot"].values
     assert np.max(np.abs(e / e[0] - 1)) < 1e-12
-    return scene, np.array(t), np.array(amp)
+    return scene, t, amp
 
 
 @functools.lru_cache(maxsize=None)
@@ -99,8 +88,7 @@ def _default_rate(n):
 
 
 def _fit(t, amp, window=(0.5, 1.2)):
-    sel = (t >= window[0]) & (t <= window[1])
-    return float(np.polyfit(t[sel], np.log(amp[sel]), 1)[0])
+    return fit_growth_rate(t, amp, window)[0]
 
 
 def test_seeded_mode_grows_and_its_rate_converges_towards_linear_theory():

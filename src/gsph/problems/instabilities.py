@@ -5,7 +5,8 @@ from ..boundaries import Box
 from ..particles import Particles
 from ..scene import Scene
 
-__all__ = ["kelvin_helmholtz", "kh_velocity", "kh_mode_amplitude"]
+__all__ = ["kelvin_helmholtz", "kh_velocity", "kh_mode_amplitude", "kh_amplitude_history",
+           "fit_growth_rate"]
 
 #: The two interfaces of the periodic Kelvin-Helmholtz scene.
 KH_INTERFACES = (0.25, 0.75)
@@ -100,3 +101,36 @@ def kh_mode_amplitude(pos, vel, volume):
     c = np.sum(w * vy * np.cos(4 * np.pi * x))
     d = np.sum(w)
     return float(2.0 * np.hypot(s / d, c / d))
+
+
+def kh_amplitude_history(sim, t_end, dt_out):
+    """Step ``sim`` to ``t_end``, recording the mode amplitude (:func:`kh_mode_amplitude`,
+    volumes m/rho) at the start and at the first step past every multiple of ``dt_out``.
+
+    Returns
+    -------
+    t, amplitude : ndarray
+    """
+    t, amp = [], []
+    next_out = sim.time
+    while True:
+        if sim.time >= next_out - 1e-12 or sim.time >= t_end * (1 - 1e-14):
+            ds = sim.snapshot()
+            t.append(sim.time)
+            amp.append(kh_mode_amplitude(ds["x"].values, ds["v"].values,
+                                         ds["m"].values / ds["rho"].values))
+            while next_out <= sim.time + 1e-12:
+                next_out += dt_out
+        if sim.time >= t_end * (1 - 1e-14):
+            break
+        sim.step(min(sim.timestep(), t_end - sim.time))
+    return np.array(t), np.array(amp)
+
+
+def fit_growth_rate(t, amplitude, window):
+    """Least-squares (slope, intercept) of ln(amplitude) against t over ``window`` =
+    (t0, t1): the exponential growth rate of the linear phase."""
+    t = np.asarray(t)
+    sel = (t >= window[0]) & (t <= window[1])
+    slope, icept = np.polyfit(t[sel], np.log(np.asarray(amplitude)[sel]), 1)
+    return float(slope), float(icept)
