@@ -80,7 +80,7 @@ def run_kelvin_helmholtz(opts=None):
     for ax, predictor in zip(axes, PREDICTORS):
         ds = snaps[predictor]
         x = ds["x"].values
-        sc = ax.scatter(x[:, 0], x[:, 1], c=ds["rho"].values, s=2.0 * (128 / o["n"]) ** 2,
+        sc = ax.scatter(x[:, 0], x[:, 1], c=ds["rho"].values, s=6.0 * (128 / o["n"]) ** 2,
                         cmap="viridis", vmin=0.9, vmax=2.1, linewidths=0, rasterized=True)
         ax.set(xlim=(0, 1), ylim=(0, 1), aspect="equal", xlabel="x", ylabel="y",
                title=f'predictor="{predictor}", t = {o["t_end"]:g}')
