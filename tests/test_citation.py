@@ -95,7 +95,8 @@ def test_chemistry_and_scenes():
         chemistry = gsph.thermo.HydrogenIonisation()
 
     for name, expected in [("evrard", ["Evrard1988"]), ("sedov", ["Sedov1959", "Taylor1950"]),
-                           ("noh", ["Noh1987"]), ("custom", [])]:
+                           ("noh", ["Noh1987"]), ("kelvin_helmholtz", ["McNally2012"]),
+                           ("leblanc", ["LoubereShashkov2005"]), ("custom", [])]:
         Fake.scene = type("S", (), {"name": name})()
         keys = keys_of(gsph.cite(Fake()))
         assert keys[:2] == ["gsph", "Inutsuka2002"]

@@ -146,6 +146,27 @@ REFERENCES = {
   pages   = {78--120},
   doi     = {10.1016/0021-9991(87)90074-X}
 }""",
+    "McNally2012": """@article{McNally2012,
+  author  = {McNally, Colin P. and Lyra, Wladimir and Passy, Jean-Claude},
+  title   = {A well-posed {K}elvin-{H}elmholtz instability test and comparison},
+  journal = {The Astrophysical Journal Supplement Series},
+  year    = {2012},
+  volume  = {201},
+  number  = {2},
+  pages   = {18},
+  doi     = {10.1088/0067-0049/201/2/18}
+}""",
+    "LoubereShashkov2005": """@article{LoubereShashkov2005,
+  author  = {Loub{\\`e}re, Rapha{\\"e}l and Shashkov, Mikhail J.},
+  title   = {A subcell remapping method on staggered polygonal grids for
+             arbitrary-{L}agrangian-{E}ulerian methods},
+  journal = {Journal of Computational Physics},
+  year    = {2005},
+  volume  = {209},
+  number  = {1},
+  pages   = {105--138},
+  doi     = {10.1016/j.jcp.2005.03.019}
+}""",
 }
 
 # references of the ready-made scenes, by Scene.name
@@ -154,6 +175,8 @@ _SCENES = {
     "sedov": ("Sedov1959", "Taylor1950"),
     "sod": ("Sod1978",),
     "noh": ("Noh1987",),
+    "kelvin_helmholtz": ("McNally2012",),
+    "leblanc": ("LoubereShashkov2005",),
 }
 
 
@@ -199,7 +222,8 @@ def cite(sim=None):
         Inutsuka 2002; :class:`~gsph.thermo.PowerLaw` and
         :class:`~gsph.thermo.ConstantCoolingTime`: Townsend 2009, exact integration),
         chemistry (:class:`gsph.thermo.HydrogenIonisation`: Cen 1992, Hui & Gnedin 1997)
-        and ready-made problem (``evrard``, ``sedov``, ``sod``, ``noh``) add their papers.
+        and ready-made problem (``evrard``, ``sedov``, ``sod``, ``noh``,
+        ``kelvin_helmholtz``, ``leblanc``) add their papers.
         None: the software and the method paper, Inutsuka (2002), only.
 
     Returns
