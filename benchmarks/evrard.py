@@ -8,7 +8,8 @@ docs/gravity/evrard.json (energies over time, total-energy drift, steps, wall ti
     python benchmarks/evrard.py --plot      # redraw the figure from evrard.json
 
 Defaults: N = 4000, order 1, fixed softening 0.05 (see docs/gravity.rst for why the
-adaptive softening drifts and why order 2 stalls after the bounce at this N).
+adaptive softening drifts). The figure on the gravity page is
+``python benchmarks/evrard.py 10000 2 0.05``.
 """
 import json
 import sys

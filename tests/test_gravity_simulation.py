@@ -48,6 +48,21 @@ def test_evrard_collapse_energy_and_momentum():
     assert set(adaptive.timestep_constraints()) == {"hydro", "gravity"}
 
 
+def test_evrard_at_ten_thousand_particles_second_order():
+    """Evrard collapse at N ~ 1e4 (9952) with second-order Godunov SPH and the tree (fixed
+    softening 0.05) through the infall, t = 0 ... 0.6 (41 steps, ~30 s on two threads):
+    every u stays positive, energy is kept to the kick-drift-kick error (measured 4.0e-5)
+    and a quarter of |E_pot| has turned into kinetic energy (measured 0.26). The whole
+    collapse to t = 3 is benchmarks/evrard.py (the figure on the gravity page)."""
+    scene = gsph.problems.evrard(n=10000)
+    sim = _run(scene, 0.6, hydro=gsph.hydro.Godunov(order=2), gravity=Tree(softening=0.05))
+    d = sim.diagnostics()
+    e = d["E_tot"].values
+    assert np.all(sim.u > 0) and np.all(np.isfinite(sim.pos))
+    assert np.max(np.abs(e / e[0] - 1)) < 4e-4
+    assert float(d["E_kin"][-1]) > 0.2 * abs(float(d["E_pot"][0]))
+
+
 def test_collisionless_plummer_sphere_stays_in_equilibrium(tmp_path):
     """Gravity alone (hydro=False) on a Plummer sphere in virial equilibrium: the plan
     holds no hydro step, and after one crossing time the virial ratio and the energy are
