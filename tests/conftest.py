@@ -21,16 +21,16 @@ def periodic_box(n, dim=3, order=2, seed=1, amp_v=0.1, amp_p=0.2, jitter=0.1, ga
     return gsph.Scene(parts, gsph.Box([0.0] * dim, [1.0] * dim, periodic=True), gamma=gamma)
 
 
-def run_checked(scene, hydro=None, t_end=None, keep_order=None):
+def run_checked(scene, hydro=None, t_end=None):
     """Run ``scene`` to ``t_end`` (default: its own) step by step and check what every run
-    must keep: after every step u > 0 and all of x, v, u finite, and in 1D (or with
-    ``keep_order=True``) every particle still in its place along x (none passed another);
-    at the end rho, p, u positive and finite, and total energy conserved to round-off (no
-    source acts in these scenes; mirror walls do no work). Returns (sim, snapshot)."""
+    must keep: after every step u > 0 and all of x, v, u finite, and in 1D every particle
+    still in its place along x (none passed another); at the end rho, p, u positive and
+    finite, and total energy conserved to round-off (no source acts in these scenes;
+    mirror walls do no work). Returns (sim, snapshot)."""
     sim = gsph.Simulation(scene, hydro=hydro)
     t_end = scene.t_end if t_end is None else t_end
-    if keep_order is None:
-        keep_order = sim.dim == 1
+    keep_order = sim.dim == 1
+
     def x_by_id():
         return sim.pos[np.argsort(sim.ids), 0]
 

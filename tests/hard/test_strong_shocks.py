@@ -2,9 +2,10 @@
 
 The I02 extreme tube (p 3000 | 1e-7, gamma 5/3, Mach 1e5), a pressure ratio of 1e10
 (gamma 1.4, Mach 6e4) and two colliding cold streams (Mach 1e4) with 100 particles on the
-left, for both orders (second order with both predictors) and every Riemann solver: after every step u > 0, everything finite
-and every particle still in its place (``run_checked``); energy conserved to round-off
-(mirror walls do no work); the shocked plateau within 2% of the exact Riemann solution.
+left, for both orders (second order with both predictors) and every Riemann solver:
+after every step u > 0, everything finite and every particle still in its place
+(``run_checked``); energy conserved to round-off (mirror walls do no work); the shocked
+plateau within 2% of the exact Riemann solution.
 """
 import numpy as np
 import pytest

@@ -6,5 +6,6 @@ from .shock_tube import (cold_collision, i02_extreme, lax, leblanc, pressure_rat
                          shock_tube, sod, toro123, woodward_colella)
 from .waves import simple_wave
 
-__all__ = ["cold_collision", "evrard", "gresho", "i02_extreme", "kelvin_helmholtz", "lax", "leblanc", "noh", "plummer", "pressure_ratio", "sedov",
-           "shock_tube", "simple_wave", "sod", "toro123", "woodward_colella"]
+__all__ = ["cold_collision", "evrard", "gresho", "i02_extreme", "kelvin_helmholtz", "lax",
+           "leblanc", "noh", "plummer", "pressure_ratio", "sedov", "shock_tube", "simple_wave",
+           "sod", "toro123", "woodward_colella"]

@@ -20,7 +20,7 @@ def sedov(n=32, dim=3, energy=1.0, gamma=5.0 / 3.0, rho0=1.0, p0=1e-6, t_end=Non
     The energy is given to the particles near the centre with a Gaussian weight of the
     lattice spacing's width (a kernel-size spot); the ambient pressure ``p0`` is tiny
     (Mach ~ 1e3 at t = 0.1). ``t_end`` defaults to 0.1 in 1D and 2D and 0.05 in 3D (for
-    gamma 5/3 the shock is then at r = 0.24, 0.36 and 0.35: clear of the box edge and its
+    gamma 5/3 the shock is then at r = 0.26, 0.36 and 0.35: clear of the box edge and its
     periodic images). Reference: Sedov (1959), Taylor (1950), the similarity solution
     :func:`gsph.analytic.sedov`. The box is periodic,
     or open with ``periodic=False`` (the lattice's edge then slowly expands into vacuum,
