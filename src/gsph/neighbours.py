@@ -840,14 +840,7 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     blocks = _scattered_blocks((n + bsize - 1) // bsize)
     work = 8 * n  # a rough count of candidate pairs: picks the serial or parallel loop
     counts = _count_pairs(work, blocks, bsize, sp, order, slev, n_real, *grid)
-    poff = np.zeros(n + 1, np.int64)
-    np.cumsum(counts, out=poff[1:])
-    npair = int(poff[-1])
-    # Large outputs are allocated by NumPy (which requests huge pages).
-    oi = np.empty(npair, np.int64)
-    oj = np.empty(npair, np.int64)
-    odx = np.empty((npair, 3))
-    orr = np.empty(npair)
+    poff, oi, oj, odx, orr = _pair_arrays(counts)
     bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj, odx,
                       orr)
     if bad:
@@ -911,19 +904,23 @@ def _find_pairs_1d(pos, reach, lo, hi, periodic, n_real):
     length = float(hi[0] - lo[0]) if periodic else 0.0
     work = 8 * n
     counts = np.empty(n, np.int64)
-    poff = np.zeros(n + 1, np.int64)
     none_i, none_x = np.empty(0, np.int64), np.empty((0, 3))
-    _sweep_1d(work, xs, rs, order, n_real, length, periodic, False, poff, none_i, none_i,
+    _sweep_1d(work, xs, rs, order, n_real, length, periodic, False, none_i, none_i, none_i,
               none_x, np.empty(0), counts)
-    np.cumsum(counts, out=poff[1:])
-    npair = int(poff[-1])
-    oi = np.empty(npair, np.int64)
-    oj = np.empty(npair, np.int64)
-    odx = np.empty((npair, 3))
-    orr = np.empty(npair)
+    poff, oi, oj, odx, orr = _pair_arrays(counts)
     _sweep_1d(work, xs, rs, order, n_real, length, periodic, True, poff, oi, oj, odx, orr,
               counts)
     return PairList(oi, oj, odx, orr, n, poff, order)
+
+
+def _pair_arrays(counts):
+    """Pair offsets from per-slot counts, and the empty pair arrays (i, j, dx, r) they
+    size. Large outputs are allocated by NumPy (which requests huge pages)."""
+    poff = np.zeros(len(counts) + 1, np.int64)
+    np.cumsum(counts, out=poff[1:])
+    npair = int(poff[-1])
+    return (poff, np.empty(npair, np.int64), np.empty(npair, np.int64), np.empty((npair, 3)),
+            np.empty(npair))
 
 
 def _make_csr(oi, oj, poff, order, n):
