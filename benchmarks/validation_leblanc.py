@@ -12,48 +12,10 @@ from pathlib import Path
 import numpy as np
 
 import gsph
-from gsph.compare import exact_profiles, l1_errors
+from gsph.compare import exact_profiles, front_radius, l1_errors
+from gsph.plotting import plot_tube
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "validation"
-
-
-def _shock_position(x, v, vstar):
-    """Where v falls through v*/2 ahead of the shell (linear between particles)."""
-    o = np.argsort(x)
-    x, v = x[o], v[o]
-    k = np.nonzero(v > 0.5 * vstar)[0][-1]
-    return float(x[k] + (0.5 * vstar - v[k]) * (x[k + 1] - x[k]) / (v[k + 1] - v[k]))
-
-
-def _plot(ds, scene, exact, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    x = ds["x"].values[:, 0]
-    sim = {"rho": ds["rho"].values, "v": ds["v"].values[:, 0], "p": ds["p"].values,
-           "u": ds["u"].values}
-    xf = np.linspace(0.0, 9.0, 4000)
-    ex = exact_profiles(scene, xf, float(ds.attrs["time"]))
-    limits = {"rho": (5e-4, 2.0), "v": (-0.05, 0.75), "p": (3e-11, 0.2), "u": (5e-8, 0.5)}
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
-    for ax, key in zip(axes.ravel(), ("rho", "v", "p", "u")):
-        ax.plot(xf, ex[key], "k-", lw=1.0, label="exact")
-        ax.plot(x, sim[key], ".", ms=2.5, color="C3", label="gsph")
-        if key != "v":
-            ax.set_yscale("log")
-        ax.set_ylim(*limits[key])
-        ax.set_ylabel({"rho": r"$\rho$", "v": r"$v$", "p": r"$P$", "u": r"$u$"}[key])
-        ax.grid(alpha=0.3, which="both" if key == "v" else "major")
-    for ax in axes[1]:
-        ax.set_xlabel("x")
-    axes[0, 0].legend(loc="lower left")
-    fig.suptitle(f"Leblanc tube: N = {len(x)}, t = 6, Godunov order 2 (cubic, exact "
-                 f"solver); shock at {exact['x_shock']:.3f} (exact {exact['x_shock_exact']:.3f})")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def run_leblanc(opts=None, plot=True):
@@ -82,7 +44,7 @@ def run_leblanc(opts=None, plot=True):
         wall_s=round(wall, 2),
         l1=l1_errors(ds, scene, x_range=(0.5, 8.5)),
         l1_rarefaction=l1_errors(ds, scene, x_range=(0.5, 5.9)),
-        x_shock=_shock_position(x, v, vstar),
+        x_shock=front_radius(np.sort(x), v[np.argsort(x)], 0.5 * vstar),
         x_shock_exact=3.0 + 6.0 * vstar * rho2 / (rho2 - rho_r),
         v_star_rel=float(np.median(v[star]) / vstar - 1),
         p_star_rel=float(np.median(p[star]) / pstar - 1),
@@ -93,7 +55,9 @@ def run_leblanc(opts=None, plot=True):
         order_kept=bool(np.all(np.diff(x_by_id) > 0)))
     if plot:
         OUT.mkdir(parents=True, exist_ok=True)
-        _plot(ds, scene, out, OUT / "leblanc.png")
+        plot_tube(ds, scene, OUT / "leblanc.png", log=("rho", "p", "u"),
+                  title=f"Leblanc tube: N = {scene.particles.n}, t = 6, Godunov order 2; "
+                  f"shock at {out['x_shock']:.3f} (exact {out['x_shock_exact']:.3f})")
     return out
 
 

@@ -108,9 +108,11 @@ def radial_profile(ds, dim, edges):
 
 
 def front_radius(centres, values, level):
-    """The outermost radius where a binned profile crosses ``level`` (linear interpolation
-    between bin centres): the shock of a blast where v_r falls through half its peak, that
-    of the Noh problem where v_r rises through -v0/2. NaN if it never crosses.
+    """The outermost position where a profile crosses ``level`` (linear interpolation
+    between neighbouring points), for bin centres or particle positions sorted in x: the
+    shock of a blast where v_r falls through half its peak, that of the Noh problem where
+    v_r rises through -v0/2, that of a tube where v falls through v*/2. NaN if it never
+    crosses.
 
     Examples
     --------

@@ -27,9 +27,10 @@ def _finish(fig, plt, path):
     return fig
 
 
-def plot_tube(ds, scene, path=None, title=None):
+def plot_tube(ds, scene, path=None, title=None, log=()):
     """Density, velocity, pressure and internal energy against x, over the exact solution.
 
+    ``log`` names the panels (``"rho"``, ``"v"``, ``"p"``, ``"u"``) drawn on a log axis.
     Returns the matplotlib Figure; saves it to ``path`` when given.
     """
     plt = _pyplot(path)
@@ -46,6 +47,8 @@ def plot_tube(ds, scene, path=None, title=None):
         ax.plot(xf, ex[key], "k-", lw=1.2, label="exact")
         ax.plot(x, sim[key], ".", ms=3, color="C3", label="gsph")
         ax.set_ylabel(labels[key])
+        if key in log:
+            ax.set_yscale("log")
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("x")

@@ -10,7 +10,7 @@ import pytest
 
 import gsph
 from conftest import run_checked
-from gsph.compare import l1_errors
+from gsph.compare import front_radius, l1_errors
 
 P_STAR, V_STAR, X_SHOCK = 5.1557792765097e-4, 0.6218386713917345, 7.97471
 
@@ -31,14 +31,6 @@ BOUNDS = {
 }
 
 
-def shock_position(x, v):
-    """Where v falls through v*/2 ahead of the shell (linear between particles)."""
-    o = np.argsort(x)
-    x, v = x[o], v[o]
-    k = np.nonzero(v > 0.5 * V_STAR)[0][-1]
-    return x[k] + (0.5 * V_STAR - v[k]) * (x[k + 1] - x[k]) / (v[k + 1] - v[k])
-
-
 @pytest.mark.parametrize("riemann", ["exact", "hllc", "two_shock"])
 @pytest.mark.parametrize("order", [1, 2])
 def test_leblanc_matches_the_exact_solution(order, riemann):
@@ -56,7 +48,8 @@ def test_leblanc_matches_the_exact_solution(order, riemann):
     assert abs(np.median(p[star]) / P_STAR - 1) < b["p_star"]
     assert abs(np.median(v[shell]) / V_STAR - 1) < b["v_shell"]
     assert abs(np.median(p[shell]) / P_STAR - 1) < b["p_shell"]
-    assert b["shock"][0] < shock_position(x, v) - X_SHOCK < b["shock"][1]
+    x_shock = front_radius(np.sort(x), v[np.argsort(x)], 0.5 * V_STAR)
+    assert b["shock"][0] < x_shock - X_SHOCK < b["shock"][1]
     err = l1_errors(ds, scene, x_range=(0.5, 8.5))
     for key in ("rho", "v", "p"):
         assert err[key] < b[key], (key, err)

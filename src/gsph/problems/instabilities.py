@@ -8,10 +8,6 @@ from ..scene import Scene
 __all__ = ["kelvin_helmholtz", "kh_velocity", "kh_mode_amplitude", "kh_amplitude_history",
            "fit_growth_rate"]
 
-#: The two interfaces of the periodic Kelvin-Helmholtz scene.
-KH_INTERFACES = (0.25, 0.75)
-
-
 def kh_velocity(y, delta=0.025, v_light=-0.5, v_dense=0.5):
     """Smoothed shear flow of McNally et al. (2012) eq. 1, for the band 0.25 < y < 0.75:
 
