@@ -7,9 +7,9 @@ docs/gravity/evrard.json (energies over time, total-energy drift, steps, wall ti
     python benchmarks/evrard.py [N] [order] [softening|adaptive]
     python benchmarks/evrard.py --plot      # redraw the figure from evrard.json
 
-Defaults: N = 4000, order 1, fixed softening 0.05 (see docs/gravity.rst for why the
-adaptive softening drifts). The figure on the gravity page is
-``python benchmarks/evrard.py 10000 2 0.05``.
+Defaults: N = 4000, order 1, fixed softening 0.05 (docs/gravity.rst, "Known limits",
+says why the adaptive softening is not used here). The figure on the gravity page is
+``python benchmarks/evrard.py 20000 2 0.05``.
 """
 import json
 import sys

@@ -70,6 +70,15 @@ def test_tree_gravity_run():
     keys = keys_of(gsph.cite(sim))
     assert "BarnesHut1986" in keys and "10.1038/324446a0" in gsph.cite(sim)
     assert "Monaghan1992" not in keys
+    assert "PriceMonaghan2007" not in keys  # no hydro: h stays fixed, no dh/dx terms
+
+
+def test_adaptive_softening_cites_price_monaghan():
+    scene = gsph.problems.evrard(n=200)
+    for gravity, cited in ((gsph.gravity.Direct(), True),
+                           (gsph.gravity.Direct(softening=0.05), False)):
+        keys = keys_of(gsph.cite(gsph.Simulation(scene, gravity=gravity)))
+        assert ("PriceMonaghan2007" in keys) == cited
 
 
 @pytest.mark.parametrize("cooling, key", [

@@ -114,6 +114,30 @@ def test_tree_uses_exact_pair_law_at_short_range():
     assert np.allclose(phi, ref_phi, rtol=1e-12)
 
 
+def test_softening_derivative_matches_finite_differences():
+    """dphi_dh_i = dphi_i/dh_i = (1/m_i) dE_pot/dh_i (Direct, against central differences
+    of phi_i) and the tree's, which sums it over the opened leaves only (every pair within
+    4 H)."""
+    rng = np.random.default_rng(6)
+    n = 600
+    pos = rng.normal(size=(n, 3))
+    mass = rng.uniform(0.5, 1.5, n) / n
+    h = rng.uniform(0.05, 0.3, n)
+    acc, phi, dphi_dh = Direct().compute(pos, mass, h, G=2.0, dphi_dh=True)
+    assert np.array_equal(Direct().compute(pos, mass, h, G=2.0)[0], acc)
+    order = np.argsort(dphi_dh)
+    for i in (order[-1], order[-50], order[n // 2]):
+        eps = 1e-5 * h[i]
+        side = []
+        for sgn in (1, -1):
+            hh = h.copy()
+            hh[i] += sgn * eps
+            side.append(Direct().compute(pos, mass, hh, G=2.0, targets=[i])[1][0])
+        assert (side[0] - side[1]) / (2 * eps) == pytest.approx(dphi_dh[i], rel=1e-7)
+    tree = Tree().compute(pos, mass, h, G=2.0, dphi_dh=True)[2]
+    assert np.max(np.abs(tree - dphi_dh)) < 1e-7 * np.max(dphi_dh)
+
+
 @pytest.mark.slow
 def test_tree_default_theta_on_plummer_1e5():
     n = 100000
@@ -130,13 +154,14 @@ import sys, numpy as np
 from gsph.gravity import Tree
 rng = np.random.default_rng(4)
 pos = rng.normal(size=(30000, 3))
-acc, phi = Tree().compute(pos, rng.uniform(0.5, 1, 30000), rng.uniform(0.01, 0.1, 30000))
-np.savez(sys.argv[1], acc=acc, phi=phi)
+acc, phi, dphi_dh = Tree().compute(pos, rng.uniform(0.5, 1, 30000),
+                                   rng.uniform(0.01, 0.1, 30000), dphi_dh=True)
+np.savez(sys.argv[1], acc=acc, phi=phi, dphi_dh=dphi_dh)
 """
 
 
 def test_tree_bitwise_identical_for_1_and_2_threads(tmp_path):
-    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["acc", "phi"])
+    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["acc", "phi", "dphi_dh"])
 
 
 @pytest.mark.parametrize("solver", [Direct(), Tree()])

@@ -26,19 +26,20 @@ def test_sedov_with_gravity_at_G_zero_is_bitwise_the_hydro_run():
 def test_evrard_collapse_energy_and_momentum():
     """Evrard (1988) collapse, N ~ 1000 to t = 0.6 (before the core bounce), direct sum.
 
-    With a fixed softening the total energy is kept to 2e-3 (measured 3.6e-4: the
+    With a fixed softening the total energy is kept to 2e-3 (measured 3.5e-4: the
     kick-drift-kick error) while 20% of |E_pot| turns into kinetic energy. With the
-    softening following h (the default, formulation §6) the energy also changes as h
-    shrinks, since the forces lack the dh/dx terms: measured 2.0% at this N, bounded
-    here by 4%. Momentum is conserved to round-off by the pairwise forces."""
+    softening following h (the default, formulation §6) the forces carry the dh/dx terms
+    of gsph.gravity.softening: energy kept to 2.5e-3 (measured 1.9e-3 at most, -8e-5 at
+    the end, in 20 steps; without those terms it drifted 2.0%). Momentum is conserved to
+    round-off by the pairwise forces."""
     scene = gsph.problems.evrard(n=1000)
     fixed = _run(scene, 0.6, gravity=Direct(softening=0.05))
     adaptive = _run(scene, 0.6, gravity=Direct())
-    for sim, tol in ((fixed, 2e-3), (adaptive, 0.04)):
+    for sim, tol in ((fixed, 2e-3), (adaptive, 2.5e-3)):
         d = sim.diagnostics()
-        e0, e1 = float(d["E_tot"][0]), float(d["E_tot"][-1])
+        e = d["E_tot"].values
         assert -0.67 < float(d["E_pot"][0]) < -0.6
-        assert abs(e1 / e0 - 1) < tol
+        assert np.max(np.abs(e / e[0] - 1)) < tol
         assert float(d["E_kin"][-1]) > 0.15 * abs(float(d["E_pot"][0]))
         p = d["momentum"].values
         assert np.max(np.abs(p - p[0])) < 1e-12

@@ -146,6 +146,17 @@ REFERENCES = {
   pages   = {78--120},
   doi     = {10.1016/0021-9991(87)90074-X}
 }""",
+    "PriceMonaghan2007": """@article{PriceMonaghan2007,
+  author  = {Price, D. J. and Monaghan, J. J.},
+  title   = {An energy-conserving formalism for adaptive gravitational force softening
+             in smoothed particle hydrodynamics and {N}-body codes},
+  journal = {Monthly Notices of the Royal Astronomical Society},
+  year    = {2007},
+  volume  = {374},
+  number  = {4},
+  pages   = {1347--1358},
+  doi     = {10.1111/j.1365-2966.2006.11241.x}
+}""",
     "McNally2012": """@article{McNally2012,
   author  = {McNally, Colin P. and Lyra, Wladimir and Passy, Jean-Claude},
   title   = {A well-posed {K}elvin-{H}elmholtz instability test and comparison},
@@ -195,8 +206,11 @@ def _keys(sim):
         keys += ["Monaghan1992", "Monaghan1997"]
         if getattr(hydro, "switch", None) == "balsara":
             keys.append("Balsara1995")
-    if isinstance(getattr(sim, "gravity", None), Tree):
+    gravity = getattr(sim, "gravity", None)
+    if isinstance(gravity, Tree):
         keys.append("BarnesHut1986")
+    if gravity is not None and gravity.softening is None and hydro is not None:
+        keys.append("PriceMonaghan2007")  # the dh/dx terms of the adaptive softening
     cooling = getattr(sim, "cooling", None)
     if isinstance(cooling, KoyamaInutsuka2002):
         keys.append("KoyamaInutsuka2002")
@@ -218,9 +232,10 @@ def cite(sim=None):
         A simulation (run or not). Its hydro scheme (:class:`gsph.hydro.Godunov`:
         Inutsuka 2002; :class:`gsph.hydro.StandardSPH`: Monaghan 1992 and 1997, with
         Balsara 1995 for ``switch="balsara"``), gravity solver (:class:`gsph.gravity.Tree`:
-        Barnes & Hut 1986), cooling (:class:`gsph.thermo.KoyamaInutsuka2002`: Koyama &
-        Inutsuka 2002; :class:`~gsph.thermo.PowerLaw` and
-        :class:`~gsph.thermo.ConstantCoolingTime`: Townsend 2009, exact integration),
+        Barnes & Hut 1986; an adaptive softening in a hydro run: Price & Monaghan 2007),
+        cooling (:class:`gsph.thermo.KoyamaInutsuka2002`: Koyama & Inutsuka 2002;
+        :class:`~gsph.thermo.PowerLaw` and :class:`~gsph.thermo.ConstantCoolingTime`:
+        Townsend 2009, exact integration),
         chemistry (:class:`gsph.thermo.HydrogenIonisation`: Cen 1992, Hui & Gnedin 1997)
         and ready-made problem (``evrard``, ``sedov``, ``sod``, ``noh``,
         ``kelvin_helmholtz``, ``leblanc``) add their papers.

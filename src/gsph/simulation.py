@@ -7,6 +7,7 @@ import time as _time
 import numpy as np
 
 from .boundaries import Box
+from .gravity.softening import softening_accelerations
 from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
 from .hydro import SCHEMES
 from .hydro import from_config as hydro_from_config
@@ -384,11 +385,24 @@ class Simulation:
         return self.abundances if self.abundances is not None else np.empty((len(self.u), 0))
 
     def _update_gravity(self):
-        """Self-gravity accelerations and potentials at the current positions and h."""
-        if self.gravity is not None:
-            soft = self.gravity.softening
-            self._g_acc, self._g_phi = self.gravity.compute(
-                self.pos, self.mass, self.h if soft is None else soft, G=self.G)
+        """Self-gravity accelerations and potentials at the current positions and h.
+
+        Where the softening is h and h evolves (a hydro run), the accelerations include
+        the terms through dh/dx that conserve the energy (:mod:`gsph.gravity.softening`).
+        """
+        if self.gravity is None:
+            return
+        soft = self.gravity.softening
+        adaptive = soft is None and self.hydro is not None and self.G > 0
+        out = self.gravity.compute(self.pos, self.mass, self.h if soft is None else soft,
+                                   G=self.G, dphi_dh=adaptive)
+        self._g_acc, self._g_phi = out[0], out[1]
+        if adaptive:
+            rule = self._h_rule
+            pairs = find_pairs(self.pos, self._reach_factor * self.h, self.dim)
+            self._g_acc += softening_accelerations(pairs, self.mass, self.h, out[2],
+                                                   rule.c_smooth, self.dim, self._norm,
+                                                   rule.kernel.q_max)
 
     def step(self, dt=None):
         """Advance one step of at most ``dt`` (the smallest step limit when None).

@@ -1,4 +1,6 @@
 """Direct summation of the Gaussian pair law: exact, O(N_targets N)."""
+import math
+
 import numpy as np
 from numba import prange
 
@@ -9,8 +11,9 @@ __all__ = ["Direct"]
 
 
 @hot_loop
-def _direct_sum(targets, pos, mass, h2, G, acc, phi):
-    """acc[t], phi[t] of particle targets[t] summed over all j != targets[t] in index order."""
+def _direct_sum(targets, pos, mass, h2, G, acc, phi, dphi_dh):
+    """acc[t], phi[t], dphi_dh[t] of particle targets[t] summed over all j != targets[t]
+    in index order."""
     n = pos.shape[0]
     for t in prange(targets.shape[0]):
         i = targets[t]
@@ -19,22 +22,25 @@ def _direct_sum(targets, pos, mass, h2, G, acc, phi):
         ay = 0.0
         az = 0.0
         p = 0.0
+        d = 0.0
         for j in range(n):
             if j == i:
                 continue
             dx = xi - pos[j, 0]
             dy = yi - pos[j, 1]
             dz = zi - pos[j, 2]
-            f, q = pair_factors(dx * dx + dy * dy + dz * dz, hi2 + h2[j])
+            f, q, w = pair_factors(dx * dx + dy * dy + dz * dz, hi2 + h2[j])
             mf = mass[j] * f
             ax -= mf * dx
             ay -= mf * dy
             az -= mf * dz
             p -= mass[j] * q
+            d += mass[j] * w
         acc[t, 0] = G * ax
         acc[t, 1] = G * ay
         acc[t, 2] = G * az
         phi[t] = G * p
+        dphi_dh[t] = G * math.sqrt(hi2) * d
 
 
 class Direct(Solver):
@@ -68,5 +74,7 @@ class Direct(Solver):
     def _sum(self, pos, mass, h2, G, targets):
         acc = np.empty((targets.shape[0], 3))
         phi = np.empty(targets.shape[0])
-        _direct_sum(targets.shape[0] * pos.shape[0], targets, pos, mass, h2, G, acc, phi)
-        return acc, phi
+        dphi_dh = np.empty(targets.shape[0])
+        _direct_sum(targets.shape[0] * pos.shape[0], targets, pos, mass, h2, G, acc, phi,
+                    dphi_dh)
+        return acc, phi, dphi_dh

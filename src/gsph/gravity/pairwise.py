@@ -6,6 +6,7 @@ H = sqrt(h_i^2 + h_j^2) (the convolution of two Gaussians; see :doc:`/gravity`),
 
     Phi_ij = -G m_i m_j erf(r/H) / r,
     F_i    = -G m_i m_j M(r) / r^2 e_ij,   M(r) = erf(r/H) - (2/sqrt(pi)) (r/H) exp(-r^2/H^2),
+    dPhi_ij/dH = G m_i m_j (2/sqrt(pi)) exp(-r^2/H^2) / H^2,
 
 with e_ij = (x_i - x_j) / r. Beyond r = 6.5 H both are Newtonian to round-off; below
 r = H/4 they are summed as power series in (r/H)^2, which are exact at r = 0 (no 0/0)
@@ -44,21 +45,22 @@ def pair_factors(r2, H2):
 
     Returns
     -------
-    f, p : float
-        f = M(r) / r^3 (so the acceleration of i is -G m_j f (x_i - x_j)) and
-        p = erf(r/H) / r (so the potential is -G m_j p). At r = 0: f = 4/(3 sqrt(pi) H^3),
-        p = 2/(sqrt(pi) H).
+    f, p, s : float
+        f = M(r) / r^3 (so the acceleration of i is -G m_j f (x_i - x_j)),
+        p = erf(r/H) / r (so the potential is -G m_j p) and s = (2/sqrt(pi)) exp(-r^2/H^2)
+        / H^3 = -(1/H) dp/dH (so dPhi_ij/dh_i = G m_i m_j s h_i). At r = 0:
+        f = 4/(3 sqrt(pi) H^3), p = 2/(sqrt(pi) H), s = 2/(sqrt(pi) H^3).
 
     Examples
     --------
-    >>> f, p = pair_factors(0.0, 1.0)
-    >>> round(f, 6), round(p, 6)
-    (0.752253, 1.128379)
+    >>> f, p, s = pair_factors(0.0, 1.0)
+    >>> round(f, 6), round(p, 6), round(s, 6)
+    (0.752253, 1.128379, 1.128379)
     """
     x2 = r2 / H2
     if x2 > NEWTON_X2:
         rinv = 1.0 / math.sqrt(r2)
-        return rinv * rinv * rinv, rinv
+        return rinv * rinv * rinv, rinv, 0.0
     if x2 < SERIES_X2:
         sp = 0.0
         sf = 0.0
@@ -66,12 +68,17 @@ def pair_factors(r2, H2):
             sp = sp * x2 + _SERIES_P[k]
             sf = sf * x2 + _SERIES_F[k]
         H = math.sqrt(H2)
-        return _TWO_OVER_SQRT_PI * sf / (H2 * H), _TWO_OVER_SQRT_PI * sp / H
+        H3 = H2 * H
+        return (_TWO_OVER_SQRT_PI * sf / H3, _TWO_OVER_SQRT_PI * sp / H,
+                _TWO_OVER_SQRT_PI * math.exp(-x2) / H3)
+    H = math.sqrt(H2)
     r = math.sqrt(r2)
-    x = r / math.sqrt(H2)
+    x = r / H
     e = math.erf(x)
+    ex = math.exp(-x2)
     rinv = 1.0 / r
-    return (e - _TWO_OVER_SQRT_PI * x * math.exp(-x2)) * rinv * rinv * rinv, e * rinv
+    return ((e - _TWO_OVER_SQRT_PI * x * ex) * rinv * rinv * rinv, e * rinv,
+            _TWO_OVER_SQRT_PI * ex / (H2 * H))
 
 
 
@@ -144,13 +151,14 @@ class Solver:
     """Interface of the gravity solvers: :meth:`compute`, :meth:`accelerations`, configs.
 
     Subclasses set ``kind``, implement ``_sum(pos, mass, h2, G, targets)`` returning
-    (acc, phi) for the target rows and ``_options()``, and take the keywords that set
-    how a :class:`gsph.Simulation` uses them: ``G``, the gravitational constant in code
+    (acc, phi, dphi_dh) for the target rows and ``_options()``, and take the keywords that
+    set how a :class:`gsph.Simulation` uses them: ``G``, the gravitational constant in code
     units (None, the default: the scene's unit system's; G = 0 switches the force off,
     e.g. to check that the gravity step leaves hydro untouched), and ``softening``, the
     Gaussian width of every particle in code units (None, the default: each particle's
-    smoothing length, the kernel-convolved gravity of the formulation's §6, whose energy
-    is not exactly conserved as h changes; a number: fixed softening).
+    smoothing length, the kernel-convolved gravity of the formulation's §6, with the
+    dh/dx force terms of :mod:`gsph.gravity.softening` in hydro runs; a number: fixed
+    softening).
     """
 
     name = "gravity"
@@ -162,7 +170,7 @@ class Solver:
             raise ValueError(f"softening must be a positive length, got {softening!r}")
         self.softening = None if softening is None else float(softening)
 
-    def compute(self, pos, mass, h, G=1.0, targets=None):
+    def compute(self, pos, mass, h, G=1.0, targets=None, dphi_dh=False):
         """Accelerations and potentials (code units) of the particles ``targets``.
 
         Parameters
@@ -185,8 +193,13 @@ class Solver:
         phi : ndarray, shape (len(targets),)
             phi_i = -G sum_{j != i} m_j erf(r_ij/H_ij)/r_ij (the self term -2 G m_i /
             (sqrt(pi) sqrt(2) h_i) is excluded), so E_pot = sum_i m_i phi_i / 2.
+        dphi_dh : ndarray, shape (len(targets),)
+            Only when ``dphi_dh`` is True: (1/m_i) dE_pot/dh_i = G h_i sum_{j != i} m_j
+            (2/sqrt(pi)) exp(-r_ij^2/H_ij^2) / H_ij^3, the softening derivative that the
+            force terms of an adaptive softening need (:mod:`gsph.gravity.softening`).
         """
-        return self._sum(*check_inputs(pos, mass, h, G, targets))
+        acc, phi, dh = self._sum(*check_inputs(pos, mass, h, G, targets))
+        return (acc, phi, dh) if dphi_dh else (acc, phi)
 
     def accelerations(self, pos, mass, h, G=1.0, targets=None):
         """Accelerations only; see :meth:`compute`."""

@@ -192,9 +192,10 @@ def _groups(start, end, skip, leaf, group_size):
 
 
 @hot_loop
-def _walk(tlo, thi, gnode, targets, xs, ms, h2s, nodes, start, end, skip, leaf, G, acc, phi):
-    """acc[t], phi[t] of the sorted particles targets[t], t in tlo[g]..thi[g] for group g
-    (the targets inside node gnode[g]).
+def _walk(tlo, thi, gnode, targets, xs, ms, h2s, nodes, start, end, skip, leaf, G, acc, phi,
+          dphi_dh):
+    """acc[t], phi[t], dphi_dh[t] of the sorted particles targets[t], t in tlo[g]..thi[g]
+    for group g (the targets inside node gnode[g]).
 
     A group is the targets inside one of the largest nodes that hold at most
     ``group_size`` particles. One stackless depth-first walk per group: a node is accepted
@@ -218,6 +219,7 @@ def _walk(tlo, thi, gnode, targets, xs, ms, h2s, nodes, start, end, skip, leaf, 
         sy = np.zeros(nt)
         sz = np.zeros(nt)
         sp = np.zeros(nt)
+        sd = np.zeros(nt)
         # the group's extent and largest h are those of all particles in its node, so a
         # target's sums do not depend on which other targets were asked for
         gk = gnode[g]
@@ -263,22 +265,25 @@ def _walk(tlo, thi, gnode, targets, xs, ms, h2s, nodes, start, end, skip, leaf, 
                     ay = 0.0
                     az = 0.0
                     p = 0.0
+                    d = 0.0
                     for j in range(start[k], end[k]):
                         if j == i:
                             continue
                         ex = xi - xs[j, 0]
                         ey = yi - xs[j, 1]
                         ez = zi - xs[j, 2]
-                        f, pj = pair_factors(ex * ex + ey * ey + ez * ez, hi2 + h2s[j])
+                        f, pj, w = pair_factors(ex * ex + ey * ey + ez * ez, hi2 + h2s[j])
                         mf = ms[j] * f
                         ax -= mf * ex
                         ay -= mf * ey
                         az -= mf * ez
                         p -= ms[j] * pj
+                        d += ms[j] * w
                     sx[t] += ax
                     sy[t] += ay
                     sz[t] += az
                     sp[t] += p
+                    sd[t] += d
                 k = skip[k]
             else:
                 k += 1
@@ -287,6 +292,7 @@ def _walk(tlo, thi, gnode, targets, xs, ms, h2s, nodes, start, end, skip, leaf, 
             acc[t0 + t, 1] = G * sy[t]
             acc[t0 + t, 2] = G * sz[t]
             phi[t0 + t] = G * sp[t]
+            dphi_dh[t0 + t] = G * math.sqrt(h2s[targets[t0 + t]]) * sd[t]
 
 
 class Tree(Solver):
@@ -365,10 +371,13 @@ class Tree(Solver):
         tlo, thi, groups = tlo[keep], thi[keep], groups[keep]
         walk_acc = np.empty((targets.shape[0], 3))
         walk_phi = np.empty(targets.shape[0])
+        walk_dphi_dh = np.empty(targets.shape[0])
         _walk(targets.shape[0] * 1000, tlo, thi, groups, walk_targets, xs, ms, h2s, nodes,
-              start, end, skip, leaf, G, walk_acc, walk_phi)
+              start, end, skip, leaf, G, walk_acc, walk_phi, walk_dphi_dh)
         acc = np.empty_like(walk_acc)
         phi = np.empty_like(walk_phi)
+        dphi_dh = np.empty_like(walk_dphi_dh)
         acc[by_key] = walk_acc
         phi[by_key] = walk_phi
-        return acc, phi
+        dphi_dh[by_key] = walk_dphi_dh
+        return acc, phi, dphi_dh

@@ -1,0 +1,120 @@
+"""Force terms of the adaptive softening: the softening is h, and h follows the density.
+
+With the softening of every particle equal to its smoothing length, h_i = eta (m_i /
+rho*_i)^(1/d) with rho*_i = sum_k m_k W(x_i - x_k, c h_i) (Inutsuka 2002 §4; c is the
+scheme's ``c_smooth``), the potential energy E_pot(x, h(x)) changes as the particles move
+also through h. Energy is conserved when the force carries that derivative too (Price &
+Monaghan 2007, MNRAS 374, 1347, §2-3). For the self-consistent h, dh_i/drho*_i =
+-h_i / (d rho*_i Omega_i) with Omega_i = 1 + (h_i / (d rho*_i)) drho*_i/dh_i, and
+
+    a_i += -sum_k m_k [zeta_i grad_i W(x_i - x_k, c h_i) + zeta_k grad_i W(x_i - x_k, c h_k)],
+    zeta_i = -(h_i / (d rho*_i Omega_i)) (1/m_i) dE_pot/dh_i,
+
+which is antisymmetric in each pair (momentum is conserved) and does the work
+-sum_i dE_pot/dh_i dh_i/dt. A :class:`gsph.Simulation` computes h of step n + 1 from
+the rho* of step n (one iteration of h <- eta (m/rho*(h))^(1/d) per step), which follows
+the self-consistent h as the step shrinks, so the energy error left is first order in
+the step. The kernel gradient is grad_i W(r, h) = -2 (x_i - x_k) / h^2 W (Inutsuka
+2002, eq. 13).
+"""
+import math
+
+import numpy as np
+from numba import prange
+
+from .._jit import hot_loop
+from ..kernels import gaussian_wd
+
+__all__ = ["softening_accelerations", "OMEGA_MIN"]
+
+#: Omega is bounded below by this: where the h iteration barely contracts (Omega -> 0,
+#: e.g. a particle with no neighbours, which has Omega = 0) h does not reach its fixed
+#: point, and 1/Omega, its response summed over all later steps, would diverge.
+OMEGA_MIN = 0.25
+
+
+@hot_loop
+def _rho_star_omega(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max):
+    """rho*_i = sum_k m_k W(x_i - x_k, c h_i) (self term included) and the factor
+    Omega_i = 1 + (h_i / (d rho*_i)) drho*_i/dh_i of the self-consistent h."""
+    rho = np.empty(n_rows)
+    omega = np.empty(n_rows)
+    q2max = q_max * q_max
+    for i in prange(n_rows):
+        hs = c_smooth * h[i]
+        hinvd = hs ** (-dim)
+        w0 = mass[i] * norm * hinvd
+        s = w0
+        t = w0  # sum m_k W (1 - 2 q^2 / d), q = r / (c h_i)
+        for k in range(offsets[i], offsets[i + 1]):
+            rr = r[pair[k]] * r[pair[k]]
+            mw = mass[other[k]] * gaussian_wd(rr, hs, hinvd, norm, q2max)
+            s += mw
+            t += mw * (1.0 - 2.0 * rr / (hs * hs * dim))
+        rho[i] = s
+        omega[i] = 1.0 - t / s
+    return rho, omega
+
+
+@hot_loop
+def _pair_sum(n_rows, offsets, pair, other, sign, dx, r, mass, coef, inv_w2, q_max, acc):
+    """acc_i = -sum_k m_k [zeta_i grad W(c h_i) + zeta_k grad W(c h_k)], one row per i,
+    with grad_i W(w) = coef / zeta * exp(-r^2 / w^2) (x_i - x_k), coef = -2 zeta norm
+    w^-(d+2) and inv_w2 = 1 / w^2 per particle (w = c h)."""
+    q2 = q_max * q_max
+    for i in prange(n_rows):
+        ci = coef[i]
+        wi = inv_w2[i]
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = other[k]
+            pk = pair[k]
+            rr = r[pk] * r[pk]
+            g = 0.0
+            if rr * wi < q2:
+                g += ci * math.exp(-rr * wi)
+            if rr * inv_w2[j] < q2:
+                g += coef[j] * math.exp(-rr * inv_w2[j])
+            s = -mass[j] * g * sign[k]
+            ax += s * dx[pk, 0]
+            ay += s * dx[pk, 1]
+            az += s * dx[pk, 2]
+        acc[i, 0] = ax
+        acc[i, 1] = ay
+        acc[i, 2] = az
+
+
+def softening_accelerations(pairs, mass, h, dphi_dh, c_smooth, dim, norm, q_max):
+    """The accelerations that make an adaptive (h-following) softening conserve energy.
+
+    Parameters
+    ----------
+    pairs : gsph.neighbours.PairList
+        All pairs within the support of the smoothing kernel of width ``c_smooth`` h.
+    mass, h : ndarray, shape (N,)
+        Masses and smoothing lengths (the softening), code units.
+    dphi_dh : ndarray, shape (N,)
+        (1/m_i) dE_pot/dh_i, from a gravity solver's ``compute(..., dphi_dh=True)``.
+    c_smooth, dim, norm, q_max : float
+        The scheme's rho* width factor, the dimension, the kernel's normalisation and its
+        truncation radius in units of the width.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        The accelerations of the module docstring's equation (rho* and Omega summed here
+        over ``pairs``; Omega bounded below by :data:`OMEGA_MIN`).
+    """
+    n = len(mass)
+    rho_star, omega = _rho_star_omega(2 * pairs.n_pairs, n, pairs.offsets, pairs.pair,
+                                      pairs.other, pairs.r, mass, h, float(c_smooth), dim,
+                                      norm, q_max)
+    zeta = -h / (dim * rho_star * np.maximum(omega, OMEGA_MIN)) * dphi_dh
+    w = c_smooth * h
+    acc = np.empty((n, 3))
+    _pair_sum(2 * pairs.n_pairs, n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
+              pairs.dx, pairs.r, mass, -2.0 * zeta * norm * w ** (-dim - 2.0), 1.0 / w ** 2,
+              float(q_max), acc)
+    return acc

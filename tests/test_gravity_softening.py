@@ -1,0 +1,113 @@
+"""The force terms of the adaptive softening (gsph.gravity.softening): exact gradient of
+E_pot(x, h(x)), action-reaction and thread independence (the Evrard energy test is in
+test_gravity_simulation.py)."""
+import math
+
+import numpy as np
+import pytest
+
+import gsph
+from conftest import assert_thread_independent
+from gsph.gravity import Direct
+from gsph.gravity.softening import softening_accelerations
+from gsph.hydro.density import density_sums, smoothing_length
+from gsph.neighbours import find_pairs
+
+# q_max = 4.5: the truncated kernel's jump (exp(-20)) is below round-off, so the h
+# iteration has a fixed point to 1e-13 and E_pot(x, h(x)) is differentiable
+SCHEME = gsph.hydro.Godunov(kernel=gsph.kernels.Gaussian(q_max=4.5))
+NORM = SCHEME.kernel.norm(3)
+
+
+def _pairs(pos, h):
+    return find_pairs(pos, SCHEME.kernel.q_max * math.sqrt(2.0) * h, 3)
+
+
+def _self_consistent_h(pos, mass, h):
+    """The fixed point h = eta (m / rho*(x, c h))^(1/3) of the smoothing-length rule."""
+    for _ in range(200):
+        p = _pairs(pos, h)
+        _, rho_star = density_sums(0, len(mass), p.offsets, p.pair, p.other, p.r, mass, h,
+                                   SCHEME.c_smooth, 3, NORM, SCHEME.kernel.q_max)
+        h_new = smoothing_length(mass, rho_star, 3, SCHEME.eta)
+        if np.max(np.abs(h_new / h - 1.0)) < 1e-13:
+            return h_new
+        h = h_new
+    raise AssertionError("h did not converge")
+
+
+def _cloud(n=400, seed=3):
+    rng = np.random.default_rng(seed)
+    pos = rng.normal(size=(n, 3)) * np.array([1.0, 0.7, 0.5])
+    return pos, rng.uniform(0.5, 1.5, n) / n, rng
+
+
+def _correction(pos, mass, h, G=1.0):
+    acc, _, dphi_dh = Direct().compute(pos, mass, h, G=G, dphi_dh=True)
+    return acc, softening_accelerations(_pairs(pos, h), mass, h, dphi_dh, SCHEME.c_smooth,
+                                        3, NORM, SCHEME.kernel.q_max)
+
+
+def test_forces_are_the_gradient_of_the_potential_energy_through_h():
+    """d/de E_pot(x + e v, h(x + e v)) = -sum_i m_i v_i . (a_i + a_corr,i), with h the
+    self-consistent smoothing length: the correction is the whole dh/dx part (measured to
+    5e-10 of the total; without it 13% is missing)."""
+    pos, mass, rng = _cloud()
+    h = _self_consistent_h(pos, mass, np.full(len(mass), 0.3))
+    acc, corr = _correction(pos, mass, h)
+    v = rng.normal(size=pos.shape)
+    eps = 1e-5
+
+    def energy(x):
+        return 0.5 * np.sum(mass * Direct().compute(x, mass, _self_consistent_h(x, mass, h))[1])
+
+    de = (energy(pos + eps * v) - energy(pos - eps * v)) / (2 * eps)
+    plain = -np.sum(mass[:, None] * v * acc)
+    full = -np.sum(mass[:, None] * v * (acc + corr))
+    assert abs(plain / de - 1) > 0.05  # the dh/dx part matters here
+    assert full == pytest.approx(de, rel=1e-7)
+
+
+def test_correction_conserves_momentum_and_scales_with_G():
+    pos, mass, _ = _cloud(seed=5)
+    h = _self_consistent_h(pos, mass, np.full(len(mass), 0.3))
+    _, corr = _correction(pos, mass, h)
+    scale = np.sum(mass[:, None] * np.abs(corr), axis=0)
+    assert np.all(np.abs(np.sum(mass[:, None] * corr, axis=0)) < 1e-13 * scale)
+    assert np.allclose(_correction(pos, mass, h, G=3.0)[1], 3.0 * corr, rtol=1e-12,
+                       atol=1e-14 * np.abs(corr).max())
+
+
+def test_particle_without_neighbours_gets_no_correction():
+    """An isolated particle has Omega = 0 (its rho* is its own kernel): bounded by
+    OMEGA_MIN, it gets a finite (zero) correction, and its far pair none."""
+    pos = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [10.5, 0.0, 0.0]])
+    mass = np.ones(3)
+    h = np.full(3, 0.3)
+    _, corr = _correction(pos, mass, h)
+    assert np.all(np.isfinite(corr)) and np.all(corr[0] == 0.0)
+    assert corr[1, 0] > 0 and corr[1, 0] == -corr[2, 0]  # the close pair attracts
+
+
+THREAD_SCRIPT = r"""
+import math, sys, numpy as np, gsph
+from gsph.gravity import Tree
+from gsph.gravity.softening import softening_accelerations
+from gsph.neighbours import find_pairs
+rng = np.random.default_rng(4)
+n = 20000
+pos = rng.normal(size=(n, 3))
+mass = np.full(n, 1.0 / n)
+h = 0.1 * (1.0 + np.sum(pos ** 2, axis=1)) ** 0.5
+_, _, dphi_dh = Tree().compute(pos, mass, h, dphi_dh=True)
+k = gsph.kernels.Gaussian()
+pairs = find_pairs(pos, k.q_max * math.sqrt(2.0) * h, 3)
+corr = softening_accelerations(pairs, mass, h, dphi_dh, math.sqrt(2.0), 3, k.norm(3),
+                               k.q_max)
+np.savez(sys.argv[1], corr=corr)
+"""
+
+
+def test_correction_bitwise_identical_for_1_and_2_threads(tmp_path):
+    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["corr"])
+
