@@ -115,7 +115,9 @@ class Simulation:
         Kernel-convolved self-gravity (3D, open boundaries), with G from the scene's
         :class:`gsph.UnitSystem`. It enters as half kicks before and after the hydro step
         (kick-drift-kick), adds the step limit dt <= ``GRAVITY_ETA`` sqrt(h/|a|), ``E_pot``
-        to :meth:`diagnostics` and ``phi`` (``Potential``) to snapshots.
+        to :meth:`diagnostics` and ``phi`` (``Potential``) to snapshots. With the default
+        softening (each particle's h) in a hydro run, the forces include the dh/dx terms
+        that conserve the energy as h changes (:mod:`gsph.gravity.softening`).
     cooling : gsph.thermo.Cooling, optional
         Per-particle heating/cooling, integrated over each step after the hydro update
         (operator splitting) at the step's density; limits the step only when its
