@@ -111,3 +111,16 @@ np.savez(sys.argv[1], corr=corr)
 def test_correction_bitwise_identical_for_1_and_2_threads(tmp_path):
     assert_thread_independent(THREAD_SCRIPT, tmp_path, ["corr"])
 
+
+
+def test_next_step_reuses_the_gravity_pairs():
+    """The pairs of the dh/dx terms, found after the drift, are the next step's hydro
+    pairs: the same list a fresh search gives, consumed by that step."""
+    sim = gsph.Simulation(gsph.problems.evrard(n=300), gravity=gsph.gravity.Tree())
+    sim.step()
+    kept = sim._next_pairs
+    fresh = find_pairs(sim.pos, sim._reach_factor * sim.h, 3)
+    for name in ("i", "j", "dx", "r"):
+        assert np.array_equal(getattr(kept, name), getattr(fresh, name)), name
+    sim.timestep()
+    assert sim._next_pairs is None and sim._prepare().pairs is kept

@@ -198,6 +198,7 @@ class Simulation:
         self._norm = self._h_rule.kernel.norm(self.dim)
         self._reach_factor = self._h_rule.kernel.q_max * _SQRT2
         self._fields = None
+        self._next_pairs = None  # pairs found by the gravity update, for the next step
         self.G = self.units.G if getattr(gravity, "G", None) is None else gravity.G
         for module in (cooling, chemistry):
             if module is not None:
@@ -319,9 +320,10 @@ class Simulation:
                     np.concatenate([self.h, self.h[parent]]),
                     np.concatenate([self.u, self.u[parent]]),
                     parent, flip, self.dim, self.gamma, self._norm)
-        pairs = find_pairs(f.pos, np.concatenate([reach, reach[parent]]), self.dim,
-                           lo=self.box.lo, hi=self.box.hi, periodic=self.box.periodic,
-                           n_real=n)
+        pairs = self._next_pairs
+        if pairs is None:
+            pairs = self._find_pairs(f.pos, np.concatenate([reach, reach[parent]]), n)
+        self._next_pairs = None
         rule = self._h_rule
         q_max = rule.kernel.q_max
         work = 2 * pairs.n_pairs
@@ -344,6 +346,11 @@ class Simulation:
         f.pairs = pairs
         self._fields = f
         return f
+
+    def _find_pairs(self, pos, reach, n_real):
+        """The neighbour pairs of ``pos`` (real particles, then ghosts) within ``reach``."""
+        return find_pairs(pos, reach, self.dim, lo=self.box.lo, hi=self.box.hi,
+                          periodic=self.box.periodic, n_real=n_real)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).
     GRAVITY_ETA = 0.25
@@ -391,6 +398,8 @@ class Simulation:
 
         Where the softening is h and h evolves (a hydro run), the accelerations include
         the terms through dh/dx that conserve the energy (:mod:`gsph.gravity.softening`).
+        Their neighbour pairs are those of the next step's hydro (same positions and h,
+        and no ghosts, since gravity needs open boundaries): :meth:`_prepare` reuses them.
         """
         if self.gravity is None:
             return
@@ -401,7 +410,8 @@ class Simulation:
         self._g_acc, self._g_phi = out[0], out[1]
         if adaptive:
             rule = self._h_rule
-            pairs = find_pairs(self.pos, self._reach_factor * self.h, self.dim)
+            pairs = self._find_pairs(self.pos, self._reach_factor * self.h, len(self.pos))
+            self._next_pairs = pairs
             self._g_acc += softening_accelerations(pairs, self.mass, self.h, out[2],
                                                    rule.c_smooth, self.dim, self._norm,
                                                    rule.kernel.q_max)
@@ -458,6 +468,7 @@ class Simulation:
             (self.pos, self.vel, self.u, self.h, self.abundances, self._g_acc,
              self._g_phi) = saved
             self._fields = None
+            self._next_pairs = None
             raise
         self._fields = None
         self.time += dt
