@@ -73,9 +73,10 @@ def test_tree_gravity_run():
     assert "PriceMonaghan2007" not in keys  # no hydro: h stays fixed, no dh/dx terms
 
 
-def test_adaptive_softening_cites_price_monaghan():
+def test_dh_terms_cite_price_monaghan():
     scene = gsph.problems.evrard(n=200)
-    for gravity, cited in ((gsph.gravity.Direct(), True),
+    for gravity, cited in ((gsph.gravity.Direct(dh_terms=True), True),
+                           (gsph.gravity.Direct(), False),
                            (gsph.gravity.Direct(softening=0.05), False)):
         keys = keys_of(gsph.cite(gsph.Simulation(scene, gravity=gravity)))
         assert ("PriceMonaghan2007" in keys) == cited

@@ -191,14 +191,25 @@ def test_require_3d_configs_and_repr():
     for dim in (1, 2):
         with pytest.raises(ValueError, match="1D/2D scenes are not supported"):
             require_3d(dim)
-    for solver in (Direct(), Tree(theta=0.45, leaf_size=8, group_size=16)):
+    for solver in (Direct(), Tree(theta=0.45, leaf_size=8, group_size=16),
+                   Direct(dh_terms=True)):
         cfg = solver.config()
         assert cfg["kind"] == solver.kind and solver.name == "gravity"
         assert repr(from_config(cfg)) == repr(solver)
+        assert from_config(cfg).dh_terms == solver.dh_terms
+    assert repr(Tree(dh_terms=True)) == "Tree(theta=0.7, leaf_size=12, group_size=32, " \
+                                        "dh_terms=True)"
+    cfg = Direct().config()
+    del cfg["dh_terms"]  # a config written before the option existed
+    assert from_config(cfg).dh_terms is False
     with pytest.raises(ValueError, match="unknown gravity"):
         from_config({"kind": "fmm"})
     with pytest.raises(ValueError, match="theta"):
         Tree(theta=1.5)
+    with pytest.raises(ValueError, match="fixed softening has no dh/dx"):
+        Tree(softening=0.05, dh_terms=True)
+    with pytest.raises(ValueError, match="True or False"):
+        Direct(dh_terms="yes")
 
 
 def test_plummer_scene_mass_and_virial_ratio():

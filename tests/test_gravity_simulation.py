@@ -28,14 +28,15 @@ def test_evrard_collapse_energy_and_momentum():
 
     With a fixed softening the total energy is kept to 2e-3 (measured 3.5e-4: the
     kick-drift-kick error) while 20% of |E_pot| turns into kinetic energy. With the
-    softening following h (the default, formulation §6) the forces carry the dh/dx terms
-    of gsph.gravity.softening: energy kept to 2.5e-3 (measured 1.9e-3 at most, -8e-5 at
-    the end, in 20 steps; without those terms it drifted 2.0%). Momentum is conserved to
-    round-off by the pairwise forces."""
+    softening following h (the default, formulation §6) the energy also changes as h
+    shrinks: measured 2.0%, bounded here by 4%. The dh/dx terms of gsph.gravity.softening
+    (``dh_terms=True``) keep it to 2.5e-3 (measured 1.9e-3 at most, -8e-5 at the end, in
+    20 steps). Momentum is conserved to round-off by the pairwise forces."""
     scene = gsph.problems.evrard(n=1000)
     fixed = _run(scene, 0.6, gravity=Direct(softening=0.05))
     adaptive = _run(scene, 0.6, gravity=Direct())
-    for sim, tol in ((fixed, 2e-3), (adaptive, 2.5e-3)):
+    conserving = _run(scene, 0.6, gravity=Direct(dh_terms=True))
+    for sim, tol in ((fixed, 2e-3), (adaptive, 0.04), (conserving, 2.5e-3)):
         d = sim.diagnostics()
         e = d["E_tot"].values
         assert -0.67 < float(d["E_pot"][0]) < -0.6

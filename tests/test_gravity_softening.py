@@ -116,7 +116,8 @@ def test_correction_bitwise_identical_for_1_and_2_threads(tmp_path):
 def test_next_step_reuses_the_gravity_pairs():
     """The pairs of the dh/dx terms, found after the drift, are the next step's hydro
     pairs: the same list a fresh search gives, consumed by that step."""
-    sim = gsph.Simulation(gsph.problems.evrard(n=300), gravity=gsph.gravity.Tree())
+    sim = gsph.Simulation(gsph.problems.evrard(n=300),
+                          gravity=gsph.gravity.Tree(dh_terms=True))
     sim.step()
     kept = sim._next_pairs
     fresh = find_pairs(sim.pos, sim._reach_factor * sim.h, 3)

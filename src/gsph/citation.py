@@ -209,7 +209,7 @@ def _keys(sim):
     gravity = getattr(sim, "gravity", None)
     if isinstance(gravity, Tree):
         keys.append("BarnesHut1986")
-    if gravity is not None and gravity.softening is None and hydro is not None:
+    if gravity is not None and gravity.dh_terms and hydro is not None:
         keys.append("PriceMonaghan2007")  # the dh/dx terms of the adaptive softening
     cooling = getattr(sim, "cooling", None)
     if isinstance(cooling, KoyamaInutsuka2002):
@@ -232,7 +232,7 @@ def cite(sim=None):
         A simulation (run or not). Its hydro scheme (:class:`gsph.hydro.Godunov`:
         Inutsuka 2002; :class:`gsph.hydro.StandardSPH`: Monaghan 1992 and 1997, with
         Balsara 1995 for ``switch="balsara"``), gravity solver (:class:`gsph.gravity.Tree`:
-        Barnes & Hut 1986; an adaptive softening in a hydro run: Price & Monaghan 2007),
+        Barnes & Hut 1986; ``dh_terms`` in a hydro run: Price & Monaghan 2007),
         cooling (:class:`gsph.thermo.KoyamaInutsuka2002`: Koyama & Inutsuka 2002;
         :class:`~gsph.thermo.PowerLaw` and :class:`~gsph.thermo.ConstantCoolingTime`:
         Townsend 2009, exact integration),

@@ -116,8 +116,9 @@ class Simulation:
         :class:`gsph.UnitSystem`. It enters as half kicks before and after the hydro step
         (kick-drift-kick), adds the step limit dt <= ``GRAVITY_ETA`` sqrt(h/|a|), ``E_pot``
         to :meth:`diagnostics` and ``phi`` (``Potential``) to snapshots. With the default
-        softening (each particle's h) in a hydro run, the forces include the dh/dx terms
-        that conserve the energy as h changes (:mod:`gsph.gravity.softening`).
+        softening (each particle's h) and ``dh_terms=True``, the forces of a hydro run
+        include the dh/dx terms that conserve the energy as h changes
+        (:mod:`gsph.gravity.softening`).
     cooling : gsph.thermo.Cooling, optional
         Per-particle heating/cooling, integrated over each step after the hydro update
         (operator splitting) at the step's density; limits the step only when its
@@ -396,15 +397,16 @@ class Simulation:
     def _update_gravity(self):
         """Self-gravity accelerations and potentials at the current positions and h.
 
-        Where the softening is h and h evolves (a hydro run), the accelerations include
-        the terms through dh/dx that conserve the energy (:mod:`gsph.gravity.softening`).
+        With ``dh_terms`` (softening h, which evolves in a hydro run) the accelerations
+        include the terms through dh/dx that conserve the energy
+        (:mod:`gsph.gravity.softening`).
         Their neighbour pairs are those of the next step's hydro (same positions and h,
         and no ghosts, since gravity needs open boundaries): :meth:`_prepare` reuses them.
         """
         if self.gravity is None:
             return
         soft = self.gravity.softening
-        adaptive = soft is None and self.hydro is not None and self.G > 0
+        adaptive = self.gravity.dh_terms and self.hydro is not None and self.G > 0
         out = self.gravity.compute(self.pos, self.mass, self.h if soft is None else soft,
                                    G=self.G, dphi_dh=adaptive)
         self._g_acc, self._g_phi = out[0], out[1]

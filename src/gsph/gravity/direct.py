@@ -54,6 +54,9 @@ class Direct(Solver):
     G, softening : float, optional
         For :class:`gsph.Simulation` runs: G (None: the scene's) and a fixed softening
         width (None: the smoothing lengths); see :class:`gsph.gravity.pairwise.Solver`.
+    dh_terms : bool
+        With the adaptive softening, add the energy-conserving dh/dx force terms
+        (:mod:`gsph.gravity.softening`); default False.
 
     Examples
     --------

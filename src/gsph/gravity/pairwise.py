@@ -156,19 +156,27 @@ class Solver:
     units (None, the default: the scene's unit system's; G = 0 switches the force off,
     e.g. to check that the gravity step leaves hydro untouched), and ``softening``, the
     Gaussian width of every particle in code units (None, the default: each particle's
-    smoothing length, the kernel-convolved gravity of the formulation's §6, with the
-    dh/dx force terms of :mod:`gsph.gravity.softening` in hydro runs; a number: fixed
-    softening).
+    smoothing length, the kernel-convolved gravity of the formulation's §6; a number:
+    fixed softening), and ``dh_terms``: with the adaptive softening of a hydro run, add
+    the dh/dx force terms of :mod:`gsph.gravity.softening`, which conserve the energy as
+    h changes (off by default: they deepen the well where a few particles clump at the
+    centre of a collapse, which then runs away earlier; see :doc:`/gravity`).
     """
 
     name = "gravity"
     kind = None
 
-    def __init__(self, G=None, softening=None):
+    def __init__(self, G=None, softening=None, dh_terms=False):
         self.G = None if G is None else _check_G(G)
         if softening is not None and not (math.isfinite(softening) and softening > 0):
             raise ValueError(f"softening must be a positive length, got {softening!r}")
         self.softening = None if softening is None else float(softening)
+        if dh_terms not in (True, False):
+            raise ValueError(f"dh_terms must be True or False, got {dh_terms!r}")
+        if dh_terms and self.softening is not None:
+            raise ValueError("dh_terms belong to the adaptive softening (softening=None); "
+                             "a fixed softening has no dh/dx terms")
+        self.dh_terms = bool(dh_terms)
 
     def compute(self, pos, mass, h, G=1.0, targets=None, dphi_dh=False):
         """Accelerations and potentials (code units) of the particles ``targets``.
@@ -207,7 +215,8 @@ class Solver:
 
     def config(self):
         """Options as a plain dict (for snapshots and checkpoints), with ``kind``."""
-        return dict(kind=self.kind, G=self.G, softening=self.softening, **self._options())
+        return dict(kind=self.kind, G=self.G, softening=self.softening,
+                    dh_terms=self.dh_terms, **self._options())
 
     @classmethod
     def from_config(cls, cfg):
@@ -218,7 +227,8 @@ class Solver:
 
     def __repr__(self):
         opts = dict(self._options(), **{k: v for k, v in (("G", self.G),
-                                                          ("softening", self.softening))
+                                                          ("softening", self.softening),
+                                                          ("dh_terms", self.dh_terms or None))
                                          if v is not None})
         opts = ", ".join(f"{k}={v!r}" for k, v in opts.items())
         return f"{type(self).__name__}({opts})"

@@ -311,6 +311,9 @@ class Tree(Solver):
     G, softening : float, optional
         For :class:`gsph.Simulation` runs: G (None: the scene's) and a fixed softening
         width (None: the smoothing lengths); see :class:`gsph.gravity.pairwise.Solver`.
+    dh_terms : bool
+        With the adaptive softening, add the energy-conserving dh/dx force terms
+        (:mod:`gsph.gravity.softening`); default False.
 
     Notes
     -----
@@ -332,8 +335,9 @@ class Tree(Solver):
 
     kind = "tree"
 
-    def __init__(self, theta=0.7, leaf_size=12, group_size=32, G=None, softening=None):
-        super().__init__(G, softening)
+    def __init__(self, theta=0.7, leaf_size=12, group_size=32, G=None, softening=None,
+                 dh_terms=False):
+        super().__init__(G, softening, dh_terms)
         theta = float(theta)
         if not (0.0 < theta <= 1.0):
             raise ValueError(f"theta must lie in (0, 1], got {theta!r}")
