@@ -120,6 +120,20 @@ def test_failing_step_names_step_time_particle_and_keeps_last_good_state(tmp_pat
     assert gsph.Simulation.restart(tmp_path / "f.chk").step_count == 2
 
 
+def test_stalled_run_raises_and_keeps_last_good_state(tmp_path):
+    """A step limit below MIN_DT_FRACTION of the run length (here forced to 1e-14) stops
+    the run with an error naming the limiting module, instead of spinning for ever."""
+    sim = gsph.Simulation(gsph.problems.sod(n=40))
+    sim.run(0.1, max_steps=2, progress=False)
+    sim.timestep_constraints = lambda: {"hydro": 1e-14}
+    with pytest.raises(gsph.SimulationError,
+                       match=r"collapsed to 1\.000e-14 \(limited by 'hydro'\).*stalled.*"
+                             r"last good state \(step 2, t = "):
+        sim.run(0.1, progress=False, checkpoint_path=tmp_path / "s.chk")
+    assert sim.step_count == 2
+    assert gsph.Simulation.restart(tmp_path / "s.chk").step_count == 2
+
+
 def test_periodic_snapshots_and_checkpoints(tmp_path):
     sim = gsph.Simulation(gsph.problems.sod(n=40))
     sim.run(0.05, progress=False, snapshot_every=0.02,

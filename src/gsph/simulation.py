@@ -534,7 +534,9 @@ class Simulation:
         On Ctrl-C the run writes a checkpoint (to ``checkpoint_path``, or
         ``<scene>-interrupted.chk``) and returns with ``interrupted = True``. A failing step
         restores the last good state, writes a checkpoint of it (``checkpoint_path`` or
-        ``<scene>-failed.chk``) and raises :class:`SimulationError`.
+        ``<scene>-failed.chk``) and raises :class:`SimulationError`; so does a step limit
+        below ``MIN_DT_FRACTION`` of the run's length (a stalled run, which would need
+        more than 1e9 steps).
         """
         t_end = self._code_time(t_end, "t_end")
         if not math.isfinite(t_end) or t_end < self.time:
@@ -550,6 +552,7 @@ class Simulation:
                 raise ValueError(f"{name} must be a positive integer, got {val!r}")
         if (checkpoint_steps or checkpoint_wall) and checkpoint_path is None:
             raise ValueError("checkpoint_steps/checkpoint_wall need a checkpoint_path")
+        run_length = t_end - self.time
         start = _time.perf_counter()
         last_print = last_chk = start
         steps = 0
@@ -558,8 +561,10 @@ class Simulation:
         self.interrupted = False
         try:
             while self.time < t_end * (1 - 1e-14) and (max_steps is None or steps < max_steps):
-                dt = min(self.timestep(), t_end - self.time)
-                self.step(dt)
+                limit = self.timestep()
+                if limit < self.MIN_DT_FRACTION * run_length:
+                    self._raise_stalled(limit, run_length)
+                self.step(min(limit, t_end - self.time))
                 steps += 1
                 now = _time.perf_counter()
                 if (self.time >= next_snap or
@@ -594,6 +599,17 @@ class Simulation:
         finally:
             self.wall_time = _time.perf_counter() - start
             self.steps_taken = steps
+
+    #: A step limit below this fraction of the requested run length stops :meth:`run`.
+    MIN_DT_FRACTION = 1e-9
+
+    def _raise_stalled(self, limit, run_length):
+        """Raise SimulationError for a step limit that has collapsed, naming its module."""
+        limits = self.timestep_constraints()
+        which = min(limits, key=limits.get)
+        raise SimulationError(f"the time step collapsed to {limit:.3e} (limited by {which!r}), "
+                              f"below {self.MIN_DT_FRACTION:g} of the run length "
+                              f"{run_length:.3e}: the run has stalled")
 
     def _code_time(self, value, name):
         if hasattr(value, "unit") or hasattr(value, "units"):
