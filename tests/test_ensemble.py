@@ -79,12 +79,13 @@ def test_failed_members_are_reported(serial):
 
 def test_unphysical_run_is_a_failed_member_with_its_last_good_state(tmp_path):
     # inviscid standard SPH with too narrow a kernel and cfl = 1 cannot hold a 3e10:1
-    # pressure jump: a particle's u goes negative after a few thousand steps (step 3749)
+    # pressure jump: its step limit collapses (9e-12 at step 239, below 1e-9 of the run
+    # length; without that guard a particle's u went negative at step 3749)
     unstable = Member("i02_extreme", {"n": 30}, name="inviscid",
                       hydro=gsph.hydro.StandardSPH(alpha=0.0, beta=0.0, cfl=1.0, eta=0.5))
     ds = run([unstable, Member("sod", {"n": 20}, t_end=0.01)], output_dir=tmp_path)
     assert ds["status"].values.tolist() == ["failed", "ok"]
-    assert ds["error"].values[0].startswith("run: SimulationError: internal energy of particle")
+    assert ds["error"].values[0].startswith("run: SimulationError: the time step collapsed")
     meta = json.load(open(tmp_path / "inviscid" / "member.json"))
     assert meta["files"] == ["failed.chk", "member.json"]
     last_good = gsph.Simulation.restart(tmp_path / "inviscid" / "failed.chk")
