@@ -28,7 +28,7 @@ def _self_consistent_h(pos, mass, h):
     for _ in range(200):
         p = _pairs(pos, h)
         _, rho_star = density_sums(0, len(mass), p.offsets, p.pair, p.other, p.r, mass, h,
-                                   SCHEME.c_smooth, 3, NORM, SCHEME.kernel.q_max)
+                                   SCHEME.c_smooth, 3, NORM, SCHEME.kernel.q_max, np.empty(0))
         h_new = smoothing_length(mass, rho_star, 3, SCHEME.eta)
         if np.max(np.abs(h_new / h - 1.0)) < 1e-13:
             return h_new
@@ -44,8 +44,12 @@ def _cloud(n=400, seed=3):
 
 def _correction(pos, mass, h, G=1.0):
     acc, _, dphi_dh = Direct().compute(pos, mass, h, G=G, dphi_dh=True)
-    return acc, softening_accelerations(_pairs(pos, h), mass, h, dphi_dh, SCHEME.c_smooth,
-                                        3, NORM, SCHEME.kernel.q_max)
+    p = _pairs(pos, h)
+    omega = np.empty(len(mass))
+    _, rho_star = density_sums(0, len(mass), p.offsets, p.pair, p.other, p.r, mass, h,
+                               SCHEME.c_smooth, 3, NORM, SCHEME.kernel.q_max, omega)
+    return acc, softening_accelerations(p, mass, h, rho_star, omega, dphi_dh,
+                                        SCHEME.c_smooth, 3, NORM, SCHEME.kernel.q_max)
 
 
 def test_forces_are_the_gradient_of_the_potential_energy_through_h():
@@ -93,6 +97,7 @@ THREAD_SCRIPT = r"""
 import math, sys, numpy as np, gsph
 from gsph.gravity import Tree
 from gsph.gravity.softening import softening_accelerations
+from gsph.hydro.density import density_sums
 from gsph.neighbours import find_pairs
 rng = np.random.default_rng(4)
 n = 20000
@@ -102,26 +107,35 @@ h = 0.1 * (1.0 + np.sum(pos ** 2, axis=1)) ** 0.5
 _, _, dphi_dh = Tree().compute(pos, mass, h, dphi_dh=True)
 k = gsph.kernels.Gaussian()
 pairs = find_pairs(pos, k.q_max * math.sqrt(2.0) * h, 3)
-corr = softening_accelerations(pairs, mass, h, dphi_dh, math.sqrt(2.0), 3, k.norm(3),
-                               k.q_max)
-np.savez(sys.argv[1], corr=corr)
+omega = np.empty(n)
+rho, rho_star = density_sums(2 * pairs.n_pairs, n, pairs.offsets, pairs.pair, pairs.other,
+                             pairs.r, mass, h, math.sqrt(2.0), 3, k.norm(3), k.q_max, omega)
+corr = softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, math.sqrt(2.0), 3,
+                               k.norm(3), k.q_max)
+np.savez(sys.argv[1], corr=corr, omega=omega, rho_star=rho_star)
 """
 
 
 def test_correction_bitwise_identical_for_1_and_2_threads(tmp_path):
-    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["corr"])
+    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["corr", "omega", "rho_star"])
 
 
 
-def test_next_step_reuses_the_gravity_pairs():
-    """The pairs of the dh/dx terms, found after the drift, are the next step's hydro
-    pairs: the same list a fresh search gives, consumed by that step."""
+def test_next_step_reuses_the_gravity_pairs_and_densities():
+    """The pairs and densities of the dh/dx terms, found after the drift, are the next
+    step's hydro ones: the same as a fresh search and density pass give (so the run is
+    unchanged), consumed by that step."""
     sim = gsph.Simulation(gsph.problems.evrard(n=300),
                           gravity=gsph.gravity.Tree(dh_terms=True))
     sim.step()
-    kept = sim._next_pairs
+    pairs, rho, rho_star = sim._next_density
     fresh = find_pairs(sim.pos, sim._reach_factor * sim.h, 3)
     for name in ("i", "j", "dx", "r"):
-        assert np.array_equal(getattr(kept, name), getattr(fresh, name)), name
+        assert np.array_equal(getattr(pairs, name), getattr(fresh, name)), name
+    fresh_rho, fresh_star = sim._density_sums(fresh, sim.mass, sim.h, len(sim.mass),
+                                              np.empty(0))
+    assert np.array_equal(rho, fresh_rho) and np.array_equal(rho_star, fresh_star)
     sim.timestep()
-    assert sim._next_pairs is None and sim._prepare().pairs is kept
+    f = sim._prepare()
+    assert sim._next_density is None and f.pairs is pairs
+    assert np.array_equal(f.rho[:len(rho)], rho)

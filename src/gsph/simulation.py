@@ -199,7 +199,7 @@ class Simulation:
         self._norm = self._h_rule.kernel.norm(self.dim)
         self._reach_factor = self._h_rule.kernel.q_max * _SQRT2
         self._fields = None
-        self._next_pairs = None  # pairs found by the gravity update, for the next step
+        self._next_density = None  # (pairs, rho, rho*) of the gravity update, for _prepare
         self.G = self.units.G if getattr(gravity, "G", None) is None else gravity.G
         for module in (cooling, chemistry):
             if module is not None:
@@ -321,15 +321,15 @@ class Simulation:
                     np.concatenate([self.h, self.h[parent]]),
                     np.concatenate([self.u, self.u[parent]]),
                     parent, flip, self.dim, self.gamma, self._norm)
-        pairs = self._next_pairs
-        if pairs is None:
-            pairs = self._find_pairs(f.pos, np.concatenate([reach, reach[parent]]), n)
-        self._next_pairs = None
         rule = self._h_rule
         q_max = rule.kernel.q_max
+        if self._next_density is not None:
+            pairs, rho, rho_star = self._next_density
+            self._next_density = None
+        else:
+            pairs = self._find_pairs(f.pos, np.concatenate([reach, reach[parent]]), n)
+            rho, rho_star = self._density_sums(pairs, f.mass, f.h, n, np.empty(0))
         work = 2 * pairs.n_pairs
-        rho, rho_star = density_sums(work, n, pairs.offsets, pairs.pair, pairs.other, pairs.r,
-                                     f.mass, f.h, rule.c_smooth, self.dim, self._norm, q_max)
         f.rho[:n] = rho
         f.p[:n] = (self.gamma - 1.0) * rho * self.u
         f.c[:n] = np.sqrt(self.gamma * f.p[:n] / rho)
@@ -352,6 +352,13 @@ class Simulation:
         """The neighbour pairs of ``pos`` (real particles, then ghosts) within ``reach``."""
         return find_pairs(pos, reach, self.dim, lo=self.box.lo, hi=self.box.hi,
                           periodic=self.box.periodic, n_real=n_real)
+
+    def _density_sums(self, pairs, mass, h, n_real, omega):
+        """rho and rho* of the real particles over ``pairs`` (and Omega into ``omega``)."""
+        rule = self._h_rule
+        return density_sums(2 * pairs.n_pairs, n_real, pairs.offsets, pairs.pair,
+                            pairs.other, pairs.r, mass, h, rule.c_smooth, self.dim,
+                            self._norm, rule.kernel.q_max, omega)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).
     GRAVITY_ETA = 0.25
@@ -400,8 +407,9 @@ class Simulation:
         With ``dh_terms`` (softening h, which evolves in a hydro run) the accelerations
         include the terms through dh/dx that conserve the energy
         (:mod:`gsph.gravity.softening`).
-        Their neighbour pairs are those of the next step's hydro (same positions and h,
-        and no ghosts, since gravity needs open boundaries): :meth:`_prepare` reuses them.
+        Their neighbour pairs and densities are those of the next step's hydro (same
+        positions and h, and no ghosts, since gravity needs open boundaries):
+        :meth:`_prepare` reuses them.
         """
         if self.gravity is None:
             return
@@ -412,11 +420,14 @@ class Simulation:
         self._g_acc, self._g_phi = out[0], out[1]
         if adaptive:
             rule = self._h_rule
-            pairs = self._find_pairs(self.pos, self._reach_factor * self.h, len(self.pos))
-            self._next_pairs = pairs
-            self._g_acc += softening_accelerations(pairs, self.mass, self.h, out[2],
-                                                   rule.c_smooth, self.dim, self._norm,
-                                                   rule.kernel.q_max)
+            n = len(self.pos)
+            pairs = self._find_pairs(self.pos, self._reach_factor * self.h, n)
+            omega = np.empty(n)
+            rho, rho_star = self._density_sums(pairs, self.mass, self.h, n, omega)
+            self._next_density = (pairs, rho, rho_star)
+            self._g_acc += softening_accelerations(pairs, self.mass, self.h, rho_star, omega,
+                                                   out[2], rule.c_smooth, self.dim,
+                                                   self._norm, rule.kernel.q_max)
 
     def step(self, dt=None):
         """Advance one step of at most ``dt`` (the smallest step limit when None).
@@ -470,7 +481,7 @@ class Simulation:
             (self.pos, self.vel, self.u, self.h, self.abundances, self._g_acc,
              self._g_phi) = saved
             self._fields = None
-            self._next_pairs = None
+            self._next_density = None
             raise
         self._fields = None
         self.time += dt

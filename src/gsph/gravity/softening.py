@@ -23,7 +23,6 @@ import numpy as np
 from numba import prange
 
 from .._jit import hot_loop
-from ..kernels import gaussian_wd
 
 __all__ = ["softening_accelerations", "OMEGA_MIN"]
 
@@ -31,29 +30,6 @@ __all__ = ["softening_accelerations", "OMEGA_MIN"]
 #: e.g. a particle with no neighbours, which has Omega = 0) h does not reach its fixed
 #: point, and 1/Omega, its response summed over all later steps, would diverge.
 OMEGA_MIN = 0.25
-
-
-@hot_loop
-def _rho_star_omega(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max):
-    """rho*_i = sum_k m_k W(x_i - x_k, c h_i) (self term included) and the factor
-    Omega_i = 1 + (h_i / (d rho*_i)) drho*_i/dh_i of the self-consistent h."""
-    rho = np.empty(n_rows)
-    omega = np.empty(n_rows)
-    q2max = q_max * q_max
-    for i in prange(n_rows):
-        hs = c_smooth * h[i]
-        hinvd = hs ** (-dim)
-        w0 = mass[i] * norm * hinvd
-        s = w0
-        t = w0  # sum m_k W (1 - 2 q^2 / d), q = r / (c h_i)
-        for k in range(offsets[i], offsets[i + 1]):
-            rr = r[pair[k]] * r[pair[k]]
-            mw = mass[other[k]] * gaussian_wd(rr, hs, hinvd, norm, q2max)
-            s += mw
-            t += mw * (1.0 - 2.0 * rr / (hs * hs * dim))
-        rho[i] = s
-        omega[i] = 1.0 - t / s
-    return rho, omega
 
 
 @hot_loop
@@ -86,7 +62,8 @@ def _pair_sum(n_rows, offsets, pair, other, sign, dx, r, mass, coef, inv_w2, q_m
         acc[i, 2] = az
 
 
-def softening_accelerations(pairs, mass, h, dphi_dh, c_smooth, dim, norm, q_max):
+def softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, c_smooth, dim, norm,
+                            q_max):
     """The accelerations that make an adaptive (h-following) softening conserve energy.
 
     Parameters
@@ -95,6 +72,8 @@ def softening_accelerations(pairs, mass, h, dphi_dh, c_smooth, dim, norm, q_max)
         All pairs within the support of the smoothing kernel of width ``c_smooth`` h.
     mass, h : ndarray, shape (N,)
         Masses and smoothing lengths (the softening), code units.
+    rho_star, omega : ndarray, shape (N,)
+        rho* and Omega over ``pairs``, from :func:`gsph.hydro.density.density_sums`.
     dphi_dh : ndarray, shape (N,)
         (1/m_i) dE_pot/dh_i, from a gravity solver's ``compute(..., dphi_dh=True)``.
     c_smooth, dim, norm, q_max : float
@@ -104,13 +83,10 @@ def softening_accelerations(pairs, mass, h, dphi_dh, c_smooth, dim, norm, q_max)
     Returns
     -------
     ndarray, shape (N, 3)
-        The accelerations of the module docstring's equation (rho* and Omega summed here
-        over ``pairs``; Omega bounded below by :data:`OMEGA_MIN`).
+        The accelerations of the module docstring's equation (Omega bounded below by
+        :data:`OMEGA_MIN`).
     """
     n = len(mass)
-    rho_star, omega = _rho_star_omega(2 * pairs.n_pairs, n, pairs.offsets, pairs.pair,
-                                      pairs.other, pairs.r, mass, h, float(c_smooth), dim,
-                                      norm, q_max)
     zeta = -h / (dim * rho_star * np.maximum(omega, OMEGA_MIN)) * dphi_dh
     w = c_smooth * h
     acc = np.empty((n, 3))

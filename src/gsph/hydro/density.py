@@ -20,12 +20,18 @@ __all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
 
 
 @hot_loop
-def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max):
+def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, q_max, omega):
     """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
     density rho*_i = sum_j m_j W(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
-    included, in one pass over the neighbours."""
+    included, in one pass over the neighbours.
+
+    Where ``omega`` has ``n_rows`` entries (an empty array skips it) it is filled with
+    Omega_i = 1 + (h_i / (d rho*_i)) drho*_i/dh_i = 1 - sum_j m_j W*_ij (1 - 2 q^2/d) /
+    rho*_i, q = r_ij / (c_smooth h_i): the factor of the self-consistent h (for the dh/dx
+    terms of :mod:`gsph.gravity.softening`)."""
     rho = np.empty(n_rows)
     rho_star = np.empty(n_rows)
+    with_omega = omega.shape[0] > 0
     q2 = q_max * q_max
     for i in prange(n_rows):
         hi = h[i]
@@ -34,14 +40,20 @@ def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, 
         hsinvd = hs ** (-dim)
         s = mass[i] * norm * hinvd
         t = mass[i] * norm * hsinvd
+        o = t
         for k in range(offsets[i], offsets[i + 1]):
             rp = r[pair[k]]
             r2 = rp * rp
             mj = mass[other[k]]
             s += mj * gaussian_wd(r2, hi, hinvd, norm, q2)
-            t += mj * gaussian_wd(r2, hs, hsinvd, norm, q2)
+            ws = mj * gaussian_wd(r2, hs, hsinvd, norm, q2)
+            t += ws
+            if with_omega:
+                o += ws * (1.0 - 2.0 * r2 / (hs * hs * dim))
         rho[i] = s
         rho_star[i] = t
+        if with_omega:
+            omega[i] = 1.0 - o / t
     return rho, rho_star
 
 
