@@ -105,11 +105,13 @@ def test_huge_step_respects_floor(make):
     model = make(0.0)
     model.setup(DIMLESS, GAMMA)
     rho, u, ab = _gas(4)
+    if isinstance(model, PowerLaw) and model.beta < 1.0:  # reaches u = 0 within the step
+        with pytest.raises(RuntimeError, match="set u_floor or T_floor"):
+            model.apply(rho, u, ab, 0.0, 100.0)
+        return
     model.apply(rho, u, ab, 0.0, 100.0)
-    assert np.all(u >= 0.0)
-    if not isinstance(model, PowerLaw) or model.beta >= 1.0:
-        assert np.all(u > 0.0)
-        np.testing.assert_allclose(u, math.exp(-100.0), rtol=1e-6)
+    assert np.all(u > 0.0)
+    np.testing.assert_allclose(u, math.exp(-100.0), rtol=1e-6)
 
 
 def test_temperature_floor():

@@ -27,6 +27,7 @@ import socket
 import sys
 import time as _time
 import traceback
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
@@ -170,7 +171,8 @@ class Member:
         try:
             scheme = Godunov() if hydro is None else from_config(dict(hydro))
         except (KeyError, TypeError, ValueError) as err:
-            raise ValueError(f"bad hydro config {self.hydro!r}: {err!r}") from None
+            who = self.problem if self.name is None else self.name
+            raise ValueError(f"bad hydro config of member {who!r}: {err}") from None
         hydro = scheme.config()
         own_default = type(scheme)().config()
         if self.t_end is not None and (isinstance(self.t_end, bool)
@@ -272,9 +274,10 @@ def _write_json(rec, diagnostics):
     return rec
 
 
-def _run_member(member, folder):
+def _run_member(member, folder, notes=()):
     """Run one member in this process and write its folder; a failing run is returned as a
-    record with status "failed", never raised."""
+    record with status "failed", never raised. A success removes the ``failed.chk`` of an
+    earlier failed run of the same name; ``notes`` go into the record."""
     import numba
 
     from . import problems
@@ -282,6 +285,7 @@ def _run_member(member, folder):
     from .simulation import Simulation, SimulationError
 
     rec = _record(member, folder)
+    rec["notes"].extend(notes)
     start = _time.perf_counter()
     threads_before = numba.get_num_threads()
     stage, diag, sim = "setup", None, None
@@ -334,6 +338,13 @@ def _run_member(member, folder):
                    traceback=traceback.format_exc(), failed_during=stage)
     finally:
         numba.set_num_threads(threads_before)
+    stale = os.path.join(folder, "failed.chk")
+    if "failed.chk" not in rec["files"] and os.path.exists(stale):
+        if rec["status"] == "ok":
+            os.remove(stale)
+            rec["notes"].append("removed the failed.chk of an earlier failed run")
+        else:
+            rec["notes"].append("failed.chk is from an earlier run, not this one")
     rec["timings"]["total_s"] = _time.perf_counter() - start
     rec["files"].append("member.json")
     return _write_json(rec, diag)
@@ -351,10 +362,10 @@ def _write_diagnostics(diag, folder, rec):
         rec["files"].append("diagnostics.nc")
 
 
-def _lost(member, folder, err):
+def _lost(member, folder, err, reason=""):
     """Record of a member whose task died with the worker (or never reached one)."""
     rec = _record(member, folder)
-    rec.update(status="failed", error=f"worker: {type(err).__name__}: {err}",
+    rec.update(status="failed", error=f"worker: {type(err).__name__}: {err}{reason}",
                failed_during="worker", traceback="".join(traceback.format_exception(err)))
     try:
         os.makedirs(folder, exist_ok=True)
@@ -366,6 +377,62 @@ def _lost(member, folder, err):
 
 
 # ------------------------------------------------------------------------ parent side
+_RETRY_NOTE = "run again, alone on a fresh worker, after a worker of the pool died"
+_DIED_AGAIN = " (its worker died again when it ran alone on a fresh one)"
+
+
+def _worker_died(executor, err):
+    """Whether ``err`` is a process pool's dead worker, which :func:`_retry` handles."""
+    return (isinstance(executor, concurrent.futures.ProcessPoolExecutor)
+            and isinstance(err, BrokenProcessPool))
+
+
+def _fresh_pool(executor):
+    """A one-worker ProcessPoolExecutor started like ``executor``."""
+    return concurrent.futures.ProcessPoolExecutor(
+        1, mp_context=getattr(executor, "_mp_context", None),
+        initializer=getattr(executor, "_initializer", None),
+        initargs=getattr(executor, "_initargs", ()))
+
+
+def _retry(indices, members, folders, executor, records, report):
+    """Run once more the members whose process pool broke, each alone in a fresh one-worker
+    pool (as many at once as ``executor`` has workers): a member whose worker dies again
+    is recorded as lost and takes no other member with it."""
+    queue, running, idle = list(indices), {}, []
+    width = min(len(queue), max(1, getattr(executor, "_max_workers", 1)))
+    try:
+        while queue or running:
+            while queue and len(running) < width:
+                i = queue.pop(0)
+                try:
+                    pool = idle.pop() if idle else _fresh_pool(executor)
+                    running[pool.submit(_run_member, members[i], folders[i],
+                                        [_RETRY_NOTE])] = i, pool
+                except Exception as err:
+                    records[i] = _lost(members[i], folders[i], err)
+                    report(i)
+            done, _ = concurrent.futures.wait(running,
+                                              return_when=concurrent.futures.FIRST_COMPLETED)
+            for fut in done:
+                i, pool = running.pop(fut)
+                try:
+                    records[i] = fut.result()
+                    idle.append(pool)
+                except BrokenProcessPool as err:
+                    records[i] = _lost(members[i], folders[i], err, _DIED_AGAIN)
+                    pool.shutdown(wait=False)
+                except Exception as err:
+                    records[i] = _lost(members[i], folders[i], err)
+                    idle.append(pool)
+                report(i)
+    finally:
+        for pool in idle:
+            pool.shutdown()
+        for _, pool in running.values():
+            pool.shutdown(wait=False, cancel_futures=True)
+
+
 def _members(configs):
     if isinstance(configs, (Member, dict)):
         configs = [configs]
@@ -489,7 +556,8 @@ def run(configs, executor=None, output_dir="ensemble", progress=None, diagnostic
     output_dir : str or path
         Each member writes ``output_dir/<name>/``: ``member.json`` (config, status, error
         and traceback, timings, files, notes), ``diagnostics.nc``, ``final.h5`` (if
-        ``snapshot``) and ``failed.chk`` (the last good state of a failed run).
+        ``snapshot``) and ``failed.chk`` (the last good state of a failed run; a later
+        successful run of the same name removes it).
     progress : bool, optional
         A line to stderr per finished member; None prints them once the ensemble has
         taken more than 5 s.
@@ -509,7 +577,10 @@ def run(configs, executor=None, output_dir="ensemble", progress=None, diagnostic
         ``diagnostics``, ``diag_time``, ``diag_E_tot``, ... on ("ensemble", "record"),
         padded with NaN. Integer columns turn float (NaN) where a member has no value.
         A failed member (an exception in its run or analysis, or its worker dying) is
-        reported, never raised.
+        reported, never raised. With a ``ProcessPoolExecutor``, the members that a dying
+        worker took down (the one that killed it and the innocent ones running or
+        pending) run once more, each alone in a fresh one-worker pool; one whose worker
+        dies again is reported as failed during "worker".
 
     Notes
     -----
@@ -557,18 +628,26 @@ def run(configs, executor=None, output_dir="ensemble", progress=None, diagnostic
             records[i] = _run_member(m, folders[i])
             report(i)
     else:
-        futures = {}
+        futures, died = {}, []
         for i, m in enumerate(members):
             try:
                 futures[executor.submit(_run_member, m, folders[i])] = i
             except Exception as err:
-                records[i] = _lost(m, folders[i], err)
-                report(i)
+                if _worker_died(executor, err):
+                    died.append(i)
+                else:
+                    records[i] = _lost(m, folders[i], err)
+                    report(i)
         for fut in concurrent.futures.as_completed(futures):
             i = futures[fut]
             try:
                 records[i] = fut.result()
             except (Exception, concurrent.futures.CancelledError) as err:
+                if _worker_died(executor, err):
+                    died.append(i)
+                    continue
                 records[i] = _lost(members[i], folders[i], err)
             report(i)
+        if died:
+            _retry(sorted(died), members, folders, executor, records, report)
     return _merge(members, records, out, executor, diagnostics)

@@ -3,9 +3,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from .units import UnitSystem
+from .units import UnitSystem, _check_real, _unmasked
 
-__all__ = ["Particles"]
+__all__ = ["Particles", "first_duplicate"]
 
 _KINDS = {"pos": "length", "vel": "velocity", "mass": "mass", "u": "specific_energy",
           "h": "length"}
@@ -13,6 +13,55 @@ _KINDS = {"pos": "length", "vel": "velocity", "mass": "mass", "u": "specific_ene
 
 def _first_bad(mask):
     return int(np.flatnonzero(mask)[0])
+
+
+def first_duplicate(values):
+    """Indices (i, j), i < j, of two equal rows of ``values`` (shape (N,) or (N, d)), or
+    None if all rows differ.
+
+    Examples
+    --------
+    >>> first_duplicate(np.array([[0.0, 1.0], [0.5, 1.0], [0.0, 1.0]]))
+    (0, 2)
+    >>> first_duplicate([3, 1, 2]) is None
+    True
+    """
+    rows = np.asarray(values).reshape(len(values), -1)
+    order = np.lexsort(rows.T[::-1])
+    ranked = rows[order]
+    same = np.flatnonzero((ranked[1:] == ranked[:-1]).all(axis=1))
+    if same.size == 0:
+        return None
+    k = same[0]
+    return int(order[k]), int(order[k + 1])
+
+
+def _as_ids(ids, n):
+    """Particle ids as int64: integers, or floats with integral values (e.g. read back from
+    a float column); ValueError for NaN, fractional or out-of-range values, TypeError for
+    other kinds."""
+    arr = np.asarray(_unmasked(ids, "ids"))
+    if arr.shape != (n,):
+        raise ValueError(f"ids must have shape ({n},), got {arr.shape}")
+    if arr.dtype.kind == "f":
+        with np.errstate(invalid="ignore"):
+            bad = ~(np.isfinite(arr) & (arr == np.round(arr)) & (np.abs(arr) < 2.0**63))
+        if bad.any():
+            i = _first_bad(bad)
+            raise ValueError(f"ids must be integers; ids[{i}] = {arr[i]} (give int64 ids, "
+                             "or floats with integral values)")
+    elif arr.dtype.kind == "u":
+        if (arr > np.iinfo(np.int64).max).any():
+            i = _first_bad(arr > np.iinfo(np.int64).max)
+            raise ValueError(f"ids must fit in int64; ids[{i}] = {arr[i]}")
+    elif arr.dtype.kind != "i":
+        raise TypeError(f"ids must be integers, got {arr.dtype} values")
+    arr = arr.astype(np.int64)
+    dup = first_duplicate(arr)
+    if dup is not None:
+        raise ValueError(f"ids must be unique; particles {dup[0]} and {dup[1]} both have id "
+                         f"{arr[dup[0]]}")
+    return arr
 
 
 class Particles:
@@ -45,7 +94,8 @@ class Particles:
     h : array_like or Quantity, optional
         Initial smoothing lengths (> 0; Gaussian width); by default found from the density.
     ids : array_like of int, optional
-        Unique particle identifiers (default 0 .. N-1).
+        Unique particle identifiers (default 0 .. N-1); floats are accepted only where
+        they hold integral values (3.0, not 3.5 or NaN).
     units : gsph.UnitSystem, optional
         Code units (default: dimensionless).
 
@@ -53,8 +103,11 @@ class Particles:
     ------
     ValueError
         For NaN or inf, non-positive mass, energy or h, mismatched shapes, no particles,
-        duplicate ids, bare numbers with a dimensional unit system or incompatible units;
-        the message names the field and the first bad index.
+        two particles at one position, duplicate or non-integral ids, masked elements,
+        bare numbers with a dimensional unit system or incompatible units; the message
+        names the field and the first bad index.
+    TypeError
+        For complex or bool values (never cast to float).
 
     Examples
     --------
@@ -77,6 +130,11 @@ class Particles:
         n, dim = pos.shape
         if n == 0:
             raise ValueError("a simulation needs at least one particle; pos is empty")
+        dup = first_duplicate(pos)
+        if dup is not None:
+            raise ValueError(f"particles {dup[0]} and {dup[1]} are both at "
+                             f"{pos[dup[0]].tolist()}; give every particle its own position "
+                             "(or merge the two into one of their total mass)")
         self.n = n
         self.dim = dim
         a = SimpleNamespace(pos=np.zeros((n, 3)), vel=np.zeros((n, 3)))
@@ -96,11 +154,7 @@ class Particles:
             self.gamma = float(gamma)
         a.u = self._positive("u", u)
         a.h = None if h is None else self._positive("h", h)
-        a.ids = np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids).astype(np.int64)
-        if a.ids.shape != (n,):
-            raise ValueError(f"ids must have shape ({n},), got {a.ids.shape}")
-        if len(np.unique(a.ids)) != n:
-            raise ValueError("ids must be unique")
+        a.ids = np.arange(n, dtype=np.int64) if ids is None else _as_ids(ids, n)
         self.arrays = a
 
     def _energy_from_temperature(self, temperature, mu, gamma):
@@ -113,6 +167,8 @@ class Particles:
             raise ValueError(f"need mu > 0 and gamma > 1, got mu={mu!r}, gamma={gamma!r}")
         if not hasattr(temperature, "unit"):
             raise ValueError("temperature must be an astropy Quantity in K")
+        temperature = _unmasked(temperature, "temperature")
+        _check_real(temperature.value, "temperature")
         t = np.asarray(temperature.to_value(au.K, equivalencies=au.temperature()), dtype=float)
         if t.size and (not np.all(np.isfinite(t)) or np.any(t <= 0)):
             bad = ~(np.isfinite(np.atleast_1d(t)) & (np.atleast_1d(t) > 0))

@@ -1,11 +1,13 @@
 """Simulation: the time loop over a plan of steps built from what the scene asks for."""
 import json
 import math
+import os
 import sys
 import time as _time
 
 import numpy as np
 
+from ._interrupt import DeferredInterrupt, caused_by_interrupt
 from .boundaries import Box
 from .gravity.softening import softening_accelerations
 from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
@@ -13,7 +15,7 @@ from .hydro import SCHEMES
 from .hydro import from_config as hydro_from_config
 from .hydro.godunov import Godunov, time_centred_update
 from .neighbours import find_pairs
-from .particles import Particles
+from .particles import Particles, first_duplicate
 from .scene import Scene
 
 __all__ = ["Simulation", "SimulationError"]
@@ -34,6 +36,61 @@ SNAPSHOT_FIELDS = {
 #: The potential, in snapshots of runs with self-gravity.
 POTENTIAL_FIELD = ("specific_energy", "gravitational potential",
                    "kernel-convolved potential phi_i = -G sum_(j != i) m_j erf(r_ij/H_ij)/r_ij")
+
+
+def _is_int(value):
+    """An integer, not a bool (numpy integers included)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_real(value):
+    """A real number, not a bool."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and \
+        not isinstance(value, (bool, np.bool_))
+
+
+def _check_snapshot_pattern(pattern):
+    """Refuse a snapshot file pattern with unknown fields, or one that names every
+    snapshot alike (each would replace the previous one)."""
+    try:
+        names = {pattern.format(index=i, step=i) for i in (0, 1)}
+    except (KeyError, IndexError, ValueError, AttributeError) as err:
+        raise ValueError(f"snapshot_path {pattern!r} is not a valid pattern ({err!r}): its "
+                         "only fields are {index} (0, 1, ...) and {step}") from None
+    if len(names) == 1:
+        raise ValueError(f"snapshot_path {pattern!r} gives every snapshot the same name: "
+                         "put {index} or {step} in it, e.g. 'snap_{index:04d}.h5'")
+
+
+def available_memory():
+    """Bytes of memory available to a new allocation (Linux MemAvailable; else the free
+    physical pages), or None where the system does not say."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _check_modules(gravity, cooling, chemistry):
+    """TypeError, saying what to give instead, for a physics module of the wrong kind
+    (e.g. the string ``"tree"`` for ``gravity``)."""
+    from .gravity.pairwise import Solver
+    from .thermo import Cooling, Network
+
+    for name, module, kind, example in (
+            ("gravity", gravity, Solver, "gsph.gravity.Tree()"),
+            ("cooling", cooling, Cooling, "gsph.thermo.ConstantCoolingTime(tau=1.0)"),
+            ("chemistry", chemistry, Network, "gsph.thermo.HydrogenIonisation()")):
+        if module is not None and not isinstance(module, kind):
+            raise TypeError(f"{name} must be a gsph module object such as {example}, "
+                            f"got {module!r}")
 
 
 class SimulationError(RuntimeError):
@@ -162,6 +219,7 @@ class Simulation:
         if hydro is not None and not isinstance(hydro, SCHEMES):
             raise TypeError(f"hydro must be a gsph.hydro scheme or False, got "
                             f"{type(hydro).__name__}")
+        _check_modules(gravity, cooling, chemistry)
         if hydro is None and gravity is None:
             raise ValueError("a run without hydro (hydro=False) needs gravity")
         if hydro is None and (cooling is not None or chemistry is not None):
@@ -198,6 +256,8 @@ class Simulation:
         self._reach_factor = self._h_rule.reach_factor
         self._fields = None
         self._next_density = None  # (pairs, rho, rho*) of the gravity update, for _prepare
+        if gravity is not None:
+            gravity.bind(self.units)
         self.G = self.units.G if getattr(gravity, "G", None) is None else gravity.G
         for module in (cooling, chemistry):
             if module is not None:
@@ -205,15 +265,25 @@ class Simulation:
         self.plan = self._build_plan()
         if "boundaries" in self.plan:  # start inside the box; step() keeps it so
             self.box.wrap(self.pos, self.vel)
+            dup = first_duplicate(self.pos[:, :self.dim])
+            if dup is not None:
+                raise ValueError(f"particles {dup[0]} and {dup[1]} are at one point "
+                                 f"{self.pos[dup[0], :self.dim].tolist()} once wrapped into "
+                                 "the box (periodic images of each other): drop one of them")
+        if hydro is not None or parts.h is None:
+            self._check_spread()
         self.h = parts.h.copy() if parts.h is not None else self._initial_h_guess()
+        self._check_memory()
         self.interrupted = False
+        self._interrupt = None  # the DeferredInterrupt of a run() in progress
 
     # ------------------------------------------------------------ checkpoints
-    def checkpoint(self, path):
-        """Write the full state to ``path`` (HDF5) for a bit-exact :meth:`restart`."""
+    def checkpoint(self, path, overwrite=False):
+        """Write the full state to ``path`` (HDF5) for a bit-exact :meth:`restart`; a
+        write-protected file is replaced only with ``overwrite=True``."""
         from .io.checkpoint import write_checkpoint
 
-        write_checkpoint(self, path)
+        write_checkpoint(self, path, overwrite=overwrite)
 
     @classmethod
     def restart(cls, path, cooling=None, chemistry=None):
@@ -253,11 +323,50 @@ class Simulation:
         sim._history = history
         return sim
 
-    def write(self, path):
-        """Write the current snapshot as gsph-HDF5 (see :mod:`gsph.io.snapshot`)."""
+    def write(self, path, overwrite=False):
+        """Write the current snapshot as gsph-HDF5 (see :mod:`gsph.io.snapshot`); a
+        write-protected file is replaced only with ``overwrite=True``."""
         from .io import write
 
-        write(self.snapshot(), path)
+        write(self.snapshot(), path, overwrite=overwrite)
+
+    # ------------------------------------------------------------------ memory
+    #: Peak bytes of a step per particle (real or ghost) and per neighbour pair, fitted to
+    #: the measured peak resident memory of periodic boxes (benchmarks/memory.py).
+    BYTES_PER_PARTICLE = 1000
+    BYTES_PER_PAIR = 120
+
+    def memory_estimate(self):
+        """Estimated peak memory of a step in bytes.
+
+        Each particle has ``V_d (R eta)^d`` neighbours within its reach ``R h`` (h = eta
+        (m/rho)^(1/d); V_d the volume of the unit d-ball), half of them as stored pairs;
+        periodic and wall boundaries add ghost particles (no pairs of their own) in a
+        layer of width ``R h`` on each side.
+        """
+        n = len(self.pos)
+        if self.hydro is None:
+            return n * self.BYTES_PER_PARTICLE
+        d = self.dim
+        ball = math.pi ** (d / 2) / math.gamma(d / 2 + 1)
+        pairs_per_particle = 0.5 * ball * (self._reach_factor * self._h_rule.eta) ** d
+        layer = 2.0 * self._reach_factor * float(np.median(self.h))
+        width = (self.box.hi - self.box.lo)[:d]
+        closed = (self.box.periodic | self.box.walls)[:d]
+        with_ghosts = float(np.prod(np.where(closed, 1.0 + layer / width, 1.0)))
+        return n * (with_ghosts * self.BYTES_PER_PARTICLE
+                    + pairs_per_particle * self.BYTES_PER_PAIR)
+
+    def _check_memory(self):
+        """MemoryError with the estimate when a step would not fit in the memory available."""
+        need = self.memory_estimate()
+        have = available_memory()
+        if have is not None and need > have:
+            raise MemoryError(
+                f"{len(self.pos)} particles need about {need / 2**30:.1f} GiB per step "
+                f"({need / len(self.pos) / 1e3:.1f} kB per particle), but only "
+                f"{have / 2**30:.1f} GiB of memory is available: use fewer particles, or a "
+                "kernel with fewer neighbours (a smaller eta)")
 
     # ------------------------------------------------------------------ plan
     def _build_plan(self):
@@ -291,16 +400,36 @@ class Simulation:
         """
         for _ in range(max_iter):
             f = self._prepare(gradients=False)
-            h_new = f.h_next
-            change = np.max(np.abs(h_new / self.h - 1.0))
-            self.h = h_new
+            rel = np.abs(f.h_next / self.h - 1.0)
+            change = rel.max()
+            self.h = f.h_next
             self._fields = None
             if change < tol:
                 return
         if change < 1e-3:
             return
-        raise SimulationError(f"the smoothing lengths did not converge at start-up "
-                              f"(last relative change {change:.2e} after {max_iter} iterations)")
+        i = int(np.argmax(rel))
+        raise SimulationError(
+            f"the smoothing lengths did not converge at start-up (last relative change "
+            f"{change:.2e} after {max_iter} iterations, largest at particle {i}, id "
+            f"{self.ids[i]}, at {self.pos[i, :self.dim].tolist()}, mass {self.mass[i]:.3g}): "
+            "the iteration h = eta (m/rho*)^(1/d) does not settle where neighbouring masses "
+            "differ much (e.g. a contact set up with unequal masses); use (nearly) equal-mass "
+            "particles and set the density by the spacing, or grade the masses over several "
+            "particles")
+
+    def _check_spread(self):
+        """ValueError if all particles share one coordinate along an open dimension (one
+        particle, or a line in 2D): SPH cannot find their neighbours there."""
+        closed = (self.box.periodic | self.box.walls)[:self.dim]
+        extent = np.ptp(self.pos[:, :self.dim], axis=0)
+        flat = np.flatnonzero(~closed & (extent == 0))
+        if flat.size:
+            d = int(flat[0])
+            raise ValueError(f"all {len(self.pos)} particles have the same coordinate "
+                             f"{self.pos[0, d]} along open dimension {d}, so SPH cannot find "
+                             "their neighbours: spread them along it, or give the box walls "
+                             "or periodic boundaries there")
 
     # ------------------------------------------------------------------ step
     def _prepare(self, gradients=True):
@@ -438,19 +567,27 @@ class Simulation:
         Where the step would leave a particle with u <= 0 (a cold particle next to a
         strong pressure jump pushed past v* by a step too long for it), it is retried with
         half the step, up to ``MAX_HALVINGS`` times; each try is a complete conservative
-        step, so energy and momentum stay conserved to round-off. If the step still fails
-        (a non-finite or non-positive result raises :class:`SimulationError`) or is
-        interrupted, the state is restored to the last good one before the exception
+        step, so energy and momentum stay conserved to round-off. The state is checked
+        after the hydro update and after each source term; if it is bad
+        (:class:`SimulationError`) or anything inside the step raises or is interrupted,
+        the state is restored to the one the step started from before the exception
         propagates.
         """
-        f = self._prepare() if self.hydro is not None else None
-        if dt is None:
-            dt = self.timestep()
+        if dt is not None:
+            dt = self._code_time(dt, "dt")
+            if not (math.isfinite(dt) and dt > 0):
+                raise ValueError(f"dt must be a positive finite time step, got {dt!r}")
         n = len(self.pos)
         saved = (self.pos.copy(), self.vel.copy(), self.u.copy(), self.h,
                  None if self.abundances is None else self.abundances.copy(),
                  getattr(self, "_g_acc", None), getattr(self, "_g_phi", None))
+        guard = self._interrupt
         try:
+            if guard is not None:
+                guard.abortable = True
+            f = self._prepare() if self.hydro is not None else None
+            if dt is None:
+                dt = self.timestep()
             for attempt in range(self.MAX_HALVINGS + 1):
                 vel = self.vel if self.gravity is None else self.vel + 0.5 * dt * self._g_acc
                 if self.hydro is None:
@@ -471,17 +608,23 @@ class Simulation:
             if self.gravity is not None:
                 self._update_gravity()
                 self.vel += 0.5 * dt * self._g_acc
-            self._check_state(self.step_count + 1, self.time + dt)
+            self._check_state(self.step_count + 1, self.time + dt, "the hydro update")
             if self.cooling is not None:
                 self.cooling.apply(f.rho[:n], self.u, self._species(), self.time, dt)
+                self._check_state(self.step_count + 1, self.time + dt, "cooling")
             if self.chemistry is not None:
                 self.chemistry.apply(f.rho[:n], self.u, self.abundances, self.time, dt)
+                self._check_state(self.step_count + 1, self.time + dt, "chemistry")
         except BaseException:
+            if guard is not None:
+                guard.abortable = False
             (self.pos, self.vel, self.u, self.h, self.abundances, self._g_acc,
              self._g_phi) = saved
             self._fields = None
             self._next_density = None
             raise
+        if guard is not None:
+            guard.abortable = False
         self._fields = None
         self.time += dt
         self.step_count += 1
@@ -497,19 +640,27 @@ class Simulation:
         du = -dt * work - np.einsum("ij,ij->i", vel + 0.5 * dv, dv)
         return bool(np.all(self.u + du > 0.0))
 
-    def _check_state(self, step, time):
-        for name in ("pos", "vel", "u"):
+    #: What to change when a module leaves a bad state.
+    _HINTS = {"the hydro update": "try a smaller cfl",
+              "cooling": "give the cooling a u_floor or T_floor, or limit_dt=True",
+              "chemistry": "check the network's rates"}
+
+    def _check_state(self, step, time, after):
+        """Raise SimulationError naming the first particle left non-finite or with u <= 0
+        (or, after chemistry, with non-finite abundances) by the module ``after``."""
+        names = ("pos", "vel", "u") + (("abundances",) if after == "chemistry" else ())
+        for name in names:
             a = getattr(self, name)
             bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 raise SimulationError(f"{name} of particle {i} (id {self.ids[i]}) became "
-                                      f"{a[i]} at step {step}, t = {time:.6g}")
+                                      f"{a[i]} after {after} at step {step}, t = {time:.6g}")
         if np.any(self.u <= 0):
             i = int(np.flatnonzero(self.u <= 0)[0])
             raise SimulationError(f"internal energy of particle {i} (id {self.ids[i]}) became "
-                                  f"{self.u[i]:.3e} at step {step}, t = {time:.6g}; "
-                                  "try a smaller cfl")
+                                  f"{self.u[i]:.3e} after {after} at step {step}, "
+                                  f"t = {time:.6g}; {self._HINTS[after]}")
 
     def run(self, t_end, progress=None, max_steps=None, snapshot_every=None,
             snapshot_steps=None, snapshot_path="snapshot_{index:04d}.h5", checkpoint_path=None,
@@ -541,12 +692,14 @@ class Simulation:
 
         Notes
         -----
-        On Ctrl-C the run writes a checkpoint (to ``checkpoint_path``, or
-        ``<scene>-interrupted.chk``) and returns with ``interrupted = True``. A failing step
-        restores the last good state, writes a checkpoint of it (``checkpoint_path`` or
-        ``<scene>-failed.chk``) and raises :class:`SimulationError`; so does a step limit
-        below ``MIN_DT_FRACTION`` of the run's length (a stalled run, which would need
-        more than 1e9 steps).
+        On Ctrl-C the run finishes the current step (a second Ctrl-C abandons it and
+        restores the state it started from), writes a checkpoint (to ``checkpoint_path``,
+        or ``<scene>-interrupted.chk``) and returns with ``interrupted = True``. A failing
+        step (a bad state after any module, or any exception raised inside it) restores the
+        last good state, writes a checkpoint of it (``checkpoint_path`` or
+        ``<scene>-failed.chk``) and raises :class:`SimulationError` chained to the cause;
+        so does a step limit below ``MIN_DT_FRACTION`` of the run's length (a stalled run,
+        which would need more than 1e9 steps).
         """
         t_end = self._code_time(t_end, "t_end")
         if not math.isfinite(t_end) or t_end < self.time:
@@ -558,10 +711,25 @@ class Simulation:
             raise ValueError(f"snapshot_every must be positive, got {snapshot_every!r}")
         for name, val in (("snapshot_steps", snapshot_steps), ("checkpoint_steps",
                                                                 checkpoint_steps)):
-            if val is not None and (int(val) != val or val < 1):
+            if val is not None and not (_is_int(val) and val >= 1):
                 raise ValueError(f"{name} must be a positive integer, got {val!r}")
+        if max_steps is not None and not (_is_int(max_steps) and max_steps >= 1):
+            raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+        if checkpoint_wall is not None and not (_is_real(checkpoint_wall)
+                                                and math.isfinite(checkpoint_wall)
+                                                and checkpoint_wall > 0):
+            raise ValueError(f"checkpoint_wall must be a positive number of seconds, got "
+                             f"{checkpoint_wall!r}")
         if (checkpoint_steps or checkpoint_wall) and checkpoint_path is None:
             raise ValueError("checkpoint_steps/checkpoint_wall need a checkpoint_path")
+        if every is not None or snapshot_steps is not None:
+            _check_snapshot_pattern(snapshot_path)
+        from .io._atomic import check_writable
+
+        name = self.scene.name
+        for path in ((checkpoint_path,) if checkpoint_path is not None else
+                     (f"{name}-failed.chk", f"{name}-interrupted.chk")):
+            check_writable(path)  # where the last good state will go, before any step
         run_length = t_end - self.time
         start = _time.perf_counter()
         last_print = last_chk = start
@@ -569,46 +737,61 @@ class Simulation:
         n_snap = 0
         next_snap = self.time + every if every is not None else math.inf
         self.interrupted = False
-        try:
-            while self.time < t_end * (1 - 1e-14) and (max_steps is None or steps < max_steps):
-                limit = self.timestep()
-                if limit < self.MIN_DT_FRACTION * run_length:
-                    self._raise_stalled(limit, run_length)
-                self.step(min(limit, t_end - self.time))
-                steps += 1
-                now = _time.perf_counter()
-                if (self.time >= next_snap or
-                        (snapshot_steps and self.step_count % snapshot_steps == 0)):
-                    self.write(snapshot_path.format(index=n_snap, step=self.step_count))
-                    n_snap += 1
-                    while next_snap <= self.time:
-                        next_snap += every
-                if checkpoint_path and ((checkpoint_steps and steps % checkpoint_steps == 0)
-                                        or (checkpoint_wall and now - last_chk > checkpoint_wall)):
-                    self.checkpoint(checkpoint_path)
-                    last_chk = now
-                show = progress if progress is not None else (now - start > 5.0)
-                if show and (now - last_print > 2.0):
-                    last_print = now
-                    rate = steps / (now - start)
-                    left = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
-                    print(f"gsph: step {self.step_count}  t = {self.time:.5g} / {t_end:.5g}  "
-                          f"dt = {self.last_dt:.3e}  {rate:.1f} steps/s  ~{left:.0f} s left",
-                          file=sys.stderr, flush=True)
-        except KeyboardInterrupt:
+        self._interrupt = DeferredInterrupt()
+        with self._interrupt as guard:
+            try:
+                while (self.time < t_end * (1 - 1e-14) and not guard.requested
+                       and (max_steps is None or steps < max_steps)):
+                    limit = self.timestep()
+                    if limit < self.MIN_DT_FRACTION * run_length:
+                        self._raise_stalled(limit, run_length)
+                    self.step(min(limit, t_end - self.time))
+                    steps += 1
+                    now = _time.perf_counter()
+                    if (self.time >= next_snap or
+                            (snapshot_steps and self.step_count % snapshot_steps == 0)):
+                        self.write(snapshot_path.format(index=n_snap, step=self.step_count))
+                        n_snap += 1
+                        while next_snap <= self.time:
+                            next_snap += every
+                    if checkpoint_path and ((checkpoint_steps and steps % checkpoint_steps == 0)
+                                            or (checkpoint_wall
+                                                and now - last_chk > checkpoint_wall)):
+                        self.checkpoint(checkpoint_path)
+                        last_chk = now
+                    show = progress if progress is not None else (now - start > 5.0)
+                    if show and (now - last_print > 2.0):
+                        last_print = now
+                        rate = steps / (now - start)
+                        left = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
+                        print(f"gsph: step {self.step_count}  t = {self.time:.5g} / "
+                              f"{t_end:.5g}  dt = {self.last_dt:.3e}  {rate:.1f} steps/s  "
+                              f"~{left:.0f} s left", file=sys.stderr, flush=True)
+                if guard.requested:
+                    raise KeyboardInterrupt
+            except (KeyboardInterrupt, Exception) as err:
+                self._stop(err, checkpoint_path)
+            finally:
+                self._interrupt = None
+                self.wall_time = _time.perf_counter() - start
+                self.steps_taken = steps
+
+    def _stop(self, err, checkpoint_path):
+        """End :meth:`run` on an exception: checkpoint the last good state, then return
+        as interrupted (Ctrl-C) or raise SimulationError (any other failure)."""
+        if caused_by_interrupt(err):
             path = checkpoint_path or f"{self.scene.name}-interrupted.chk"
             self.checkpoint(path)
             self.interrupted = True
             print(f"gsph: interrupted at step {self.step_count}, t = {self.time:.6g}; "
                   f"checkpoint written to {path}", file=sys.stderr, flush=True)
-        except SimulationError as err:
-            path = checkpoint_path or f"{self.scene.name}-failed.chk"
-            self.checkpoint(path)
-            raise SimulationError(f"{err}. The last good state (step {self.step_count}, "
-                                  f"t = {self.time:.6g}) is in {path}") from err
-        finally:
-            self.wall_time = _time.perf_counter() - start
-            self.steps_taken = steps
+            return
+        path = checkpoint_path or f"{self.scene.name}-failed.chk"
+        self.checkpoint(path)
+        what = str(err) if isinstance(err, SimulationError) else \
+            f"{type(err).__name__} after step {self.step_count}: {err}"
+        raise SimulationError(f"{what}. The last good state (step {self.step_count}, "
+                              f"t = {self.time:.6g}) is in {path}") from err
 
     #: A step limit below this fraction of the requested run length stops :meth:`run`.
     MIN_DT_FRACTION = 1e-9

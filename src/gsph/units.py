@@ -9,6 +9,7 @@ import math
 import astropy.constants as const
 import astropy.units as u
 import numpy as np
+from astropy.utils.masked import Masked
 
 __all__ = ["UnitSystem", "QUANTITY_EXPONENTS"]
 
@@ -42,22 +43,53 @@ def QUANTITY_EXPONENTS(kind, dim=3):
 def _as_unit(value, name, physical_type):
     if value is None:
         return None
-    if isinstance(value, str):
-        value = u.Unit(value)
+    given = value
     if isinstance(value, u.Quantity):
-        unit = value.unit * value.value if value.isscalar else None
-        if unit is None:
+        if not value.isscalar:
             raise ValueError(f"{name} must be a scalar unit or quantity, got an array")
-        value = u.Unit(unit)
-    if not isinstance(value, u.UnitBase):
+        ok = np.isfinite(value.value) and value.value > 0
+        value = u.Unit(value.unit * value.value) if ok else None
+    elif isinstance(value, str):
+        try:
+            value = u.Unit(value)
+        except u.UnitScaleError:
+            value = None
+    elif not isinstance(value, u.UnitBase):
         try:  # unyt units and quantities
             value = u.Unit(str(value.units if hasattr(value, "units") else value))
         except (ValueError, TypeError):
             raise TypeError(f"{name} must be an astropy unit or quantity, got {value!r}") from None
+    scale = None if value is None else value.decompose().scale
+    if scale is None or not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"{name} must be a positive, finite {physical_type} (a code unit), "
+                         f"got {given}")
     if value.physical_type != physical_type:
         raise ValueError(f"{name} must be a {physical_type}, got {value} "
                          f"({value.physical_type})")
     return value
+
+
+def _unmasked(value, name):
+    """``value`` without its mask (numpy or astropy masked arrays); ValueError naming the
+    first masked particle if any element is masked (a mask is never dropped silently)."""
+    if not isinstance(value, (np.ma.MaskedArray, Masked)):
+        return value
+    mask = np.ma.getmaskarray(value) if isinstance(value, np.ma.MaskedArray) else value.mask
+    if mask.any():
+        i = int(np.argwhere(np.atleast_1d(mask))[0][0])
+        raise ValueError(f"{name} is a masked array with element {i} masked; give every "
+                         "value (fill or drop the masked ones)")
+    return value.unmasked if hasattr(value, "unmasked") else np.ma.getdata(value)
+
+
+def _check_real(values, name):
+    """TypeError for complex or bool ``values`` (never cast to float silently)."""
+    kind = np.asarray(values).dtype.kind
+    if kind == "c":
+        raise TypeError(f"{name} must be real, got complex values; give the real part "
+                        "(np.real) if that is what you mean")
+    if kind == "b":
+        raise TypeError(f"{name} must be numbers, got bools")
 
 
 class UnitSystem:
@@ -66,8 +98,9 @@ class UnitSystem:
     Parameters
     ----------
     length, mass, time : astropy unit, Quantity, or str
-        The code units, e.g. ``length=u.pc, mass=u.Msun, time=u.Myr``. All three, or none
-        for the dimensionless system (``UnitSystem()``), where bare numbers are accepted.
+        The code units, e.g. ``length=u.pc, mass=u.Msun, time=u.Myr`` (positive and
+        finite: ``-1 * u.pc`` raises ValueError). All three, or none for the dimensionless
+        system (``UnitSystem()``), where bare numbers are accepted.
 
     Examples
     --------
@@ -163,13 +196,16 @@ class UnitSystem:
     def to_code(self, value, kind, dim=3, name=None):
         """Strip units: a Quantity or unyt array -> float64 ndarray in code units.
 
-        A bare number is accepted only in the dimensionless system.
+        A bare number is accepted only in the dimensionless system. Complex or bool values
+        raise TypeError, a masked array with a masked element ValueError.
         """
         name = name or kind
         if value is None:
             return None
+        value = _unmasked(value, name)
         if hasattr(value, "units") and not isinstance(value, u.Quantity):  # unyt
             value = u.Quantity(np.asarray(value.to_value()), str(value.units))
+        _check_real(value.value if isinstance(value, u.Quantity) else value, name)
         if isinstance(value, u.Quantity):
             if self.dimensionless:
                 if value.unit.physical_type == "dimensionless":

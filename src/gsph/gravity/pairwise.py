@@ -147,6 +147,18 @@ def check_inputs(pos, mass, h, G, targets):
     return pos, fields["mass"], fields["h"] ** 2, G, targets
 
 
+def _positive_length(value):
+    """A softening: a positive finite float, or a Quantity kept for :meth:`Solver.bind`."""
+    quantity = hasattr(value, "unit") or hasattr(value, "units")
+    number = getattr(value, "value", None) if quantity else value
+    if (np.ndim(number) != 0 or isinstance(number, (bool, np.bool_))
+            or not isinstance(number, (int, float, np.integer, np.floating))
+            or not (math.isfinite(number) and number > 0)):
+        raise ValueError(f"softening must be a positive length (a number in code units or "
+                         f"a Quantity such as 0.1 * u.pc), got {value!r}")
+    return value if quantity else float(value)
+
+
 class Solver:
     """Interface of the gravity solvers: :meth:`compute`, :meth:`accelerations`, configs.
 
@@ -168,15 +180,22 @@ class Solver:
 
     def __init__(self, G=None, softening=None, dh_terms=False):
         self.G = None if G is None else _check_G(G)
-        if softening is not None and not (math.isfinite(softening) and softening > 0):
-            raise ValueError(f"softening must be a positive length, got {softening!r}")
-        self.softening = None if softening is None else float(softening)
+        self._softening_input = softening
+        self.softening = None if softening is None else _positive_length(softening)
         if dh_terms not in (True, False):
             raise ValueError(f"dh_terms must be True or False, got {dh_terms!r}")
         if dh_terms and self.softening is not None:
             raise ValueError("dh_terms belong to the adaptive softening (softening=None); "
                              "a fixed softening has no dh/dx terms")
         self.dh_terms = bool(dh_terms)
+
+    def bind(self, units):
+        """Express a softening given as a Quantity in the code units of ``units``
+        (:class:`gsph.UnitSystem`); :class:`gsph.Simulation` calls it at start-up."""
+        soft = self._softening_input
+        if hasattr(soft, "unit") or hasattr(soft, "units"):
+            self.softening = _positive_length(float(units.to_code(soft, "length",
+                                                                  name="softening")))
 
     def compute(self, pos, mass, h, G=1.0, targets=None, dphi_dh=False):
         """Accelerations and potentials (code units) of the particles ``targets``.

@@ -19,6 +19,7 @@ V2_ij(h) is the 1D-projected kernel-weighted mean of 1/rho^2 (I02 eqs. 51-64): c
 ("none"), linear or cubic Hermite interpolation of V = 1/rho along the pair axis.
 """
 import math
+import numbers
 
 import numba
 import numpy as np
@@ -26,7 +27,7 @@ from numba import prange
 
 from .._jit import hot_loop
 from .riemann import solve, solver_code
-from .scheme import Scheme, check_number
+from .scheme import Scheme, check_choice, check_number
 
 __all__ = ["Godunov"]
 
@@ -407,23 +408,17 @@ class Godunov(Scheme):
     def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
                  c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None,
                  predictor="characteristic"):
-        if order not in (1, 2):
-            raise ValueError(f"order must be 1 or 2, got {order!r}")
-        if interpolation not in INTERPOLATIONS:
-            raise ValueError(f"unknown interpolation {interpolation!r}; "
-                             f"choose one of {sorted(INTERPOLATIONS)}")
+        if isinstance(order, bool) or not isinstance(order, numbers.Integral) \
+                or order not in (1, 2):
+            raise ValueError(f"order must be 1 or 2 (an int), got {order!r}")
+        self.interpolation = check_choice("interpolation", interpolation, INTERPOLATIONS)
         self.solver = solver_code(riemann)
-        if limiter not in LIMITERS:
-            raise ValueError(f"unknown limiter {limiter!r}; choose one of {sorted(LIMITERS)}")
-        self.limiter = limiter
-        if predictor not in PREDICTORS:
-            raise ValueError(f"unknown predictor {predictor!r}; choose one of {sorted(PREDICTORS)}")
-        self.predictor = predictor
+        self.limiter = check_choice("limiter", limiter, LIMITERS)
+        self.predictor = check_choice("predictor", predictor, PREDICTORS)
         self.c_shock = check_number("c_shock", c_shock, 0.0, math.inf)
         self._set_common(cfl, eta, c_smooth, kernel)
         self.order = int(order)
-        self.interpolation = interpolation
-        self.riemann = riemann
+        self.riemann = str(riemann)
 
     @property
     def needs_gradients(self):

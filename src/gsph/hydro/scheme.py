@@ -1,6 +1,8 @@
 """What every hydro scheme shares: the smoothing-length rule, the kernel, the Courant
 factor, and rebuilding from a config."""
+import inspect
 import math
+import numbers
 
 from ..kernels import Gaussian
 
@@ -11,12 +13,23 @@ C_SMOOTH_MAX = 2.0
 
 
 def check_number(name, value, lo, hi, lo_open=True):
-    """ValueError unless ``value`` is a number in (lo, hi] (or [lo, hi] if not lo_open)."""
-    above = value > lo if lo_open else value >= lo
-    if not (isinstance(value, (int, float)) and above and value <= hi):
+    """``value`` as a float; ValueError unless it is a finite real number (not a bool) in
+    (lo, hi] (or [lo, hi] if not lo_open)."""
+    ok = (isinstance(value, numbers.Real) and not isinstance(value, bool)
+          and math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi)
+    if not ok:
         bracket = "(" if lo_open else "["
-        raise ValueError(f"{name} must be a number in {bracket}{lo}, {hi}], got {value!r}")
+        close = ")" if hi == math.inf else "]"
+        raise ValueError(f"{name} must be a finite number in {bracket}{lo}, {hi}{close}, "
+                         f"got {value!r}")
     return float(value)
+
+
+def check_choice(name, value, choices):
+    """``value`` if it is one of ``choices`` (str or None), else ValueError listing them."""
+    if not (value is None or isinstance(value, str)) or value not in choices:
+        raise ValueError(f"unknown {name} {value!r}; choose one of {list(choices)}")
+    return value
 
 
 class Scheme:
@@ -53,6 +66,18 @@ class Scheme:
 
     @classmethod
     def from_config(cls, cfg):
-        """Inverse of ``config()``."""
-        opts = {k: v for k, v in cfg.items() if k not in ("scheme", "kernel", "q_max")}
+        """Inverse of ``config()``; ValueError naming any missing or unknown key."""
+        valid = ["scheme"] + [k for k in inspect.signature(cls).parameters
+                              if k != "kernel"] + ["kernel", "q_max"]
+        missing = [k for k in valid if k not in cfg]
+        unknown = sorted(set(cfg) - set(valid))
+        if missing or unknown:
+            wrong = [f"{what} {keys}" for what, keys in (("missing", missing),
+                                                          ("unknown", unknown)) if keys]
+            raise ValueError(f"bad {cls.name!r} scheme config ({'; '.join(wrong)}): it holds "
+                             f"the keys {valid}; give gsph.hydro.{cls.__name__}(...).config() "
+                             "or the scheme itself")
+        if cfg["kernel"] != Gaussian.name:
+            raise ValueError(f"kernel must be {Gaussian.name!r}, got {cfg['kernel']!r}")
+        opts = {k: cfg[k] for k in valid if k not in ("scheme", "kernel", "q_max")}
         return cls(kernel=Gaussian(q_max=cfg["q_max"]), **opts)

@@ -26,7 +26,7 @@ from numba import prange
 
 from .._jit import hot_loop
 from .godunov import gather_pair_terms, half_step_axis
-from .scheme import Scheme, check_number
+from .scheme import Scheme, check_choice, check_number
 
 __all__ = ["StandardSPH", "sph_pair_forces", "sph_pair_work"]
 
@@ -131,9 +131,7 @@ class StandardSPH(Scheme):
                  c_smooth=math.sqrt(2.0), kernel=None):
         self.alpha = check_number("alpha", alpha, 0.0, math.inf, lo_open=False)
         self.beta = check_number("beta", beta, 0.0, math.inf, lo_open=False)
-        if switch not in SWITCHES:
-            raise ValueError(f"unknown viscosity switch {switch!r}; choose one of {SWITCHES}")
-        self.switch = switch
+        self.switch = check_choice("viscosity switch", switch, SWITCHES)
         self._set_common(cfl, eta, c_smooth, kernel)
 
     @property

@@ -4,23 +4,37 @@ Particles are stored at full float64 precision together with time, step, the las
 the diagnostics history, the scene (box, equation of state, reference solution), the
 scheme's and physics modules' options, species abundances and the unit system, so that ``Simulation.restart`` continues exactly
 where the run stopped: N steps + restart + N steps end bitwise identical to 2N steps.
-Writes are atomic (temporary file, then rename).
+Writes are atomic (temporary file, then rename) and refuse a write-protected file unless
+``overwrite=True``.
+
+Integrity (format ``gsph-checkpoint-3``): every dataset carries an HDF5 fletcher32
+checksum and the ``meta`` attribute (JSON) its SHA-256 in ``meta_sha256``; reading
+verifies both, then checks the contents (finite, non-negative time and last step, a
+non-negative integer step count, finite particle arrays of one length). Files of format
+``gsph-checkpoint-2`` (no checksums) are read with a warning and the same content checks.
+Reading imports nothing: the hooks that the metadata name are the caller's to resolve.
 """
 import json
+import numbers
+import os
+import warnings
 
 import h5py
 import numpy as np
 
-from ._atomic import atomic_path
+from ._atomic import atomic_path, create_dataset, digest, read_dataset
 
 __all__ = ["write_checkpoint", "read_checkpoint", "FORMAT"]
 
-FORMAT = "gsph-checkpoint-2"
+FORMAT = "gsph-checkpoint-3"
+_UNVERIFIED = "gsph-checkpoint-2"  # same layout, written before checksums
 _ARRAYS = ("pos", "vel", "mass", "u", "h", "ids")
+_META_KEYS = ("time", "step_count", "last_dt", "scene", "hydro", "units")
 
 
-def write_checkpoint(sim, path):
-    """Write the full state of ``sim`` to ``path`` (atomically)."""
+def write_checkpoint(sim, path, overwrite=False):
+    """Write the full state of ``sim`` to ``path`` (atomically); ``overwrite=True`` replaces
+    a write-protected file."""
     from .. import __version__
 
     meta = {"format": FORMAT, "gsph_version": __version__, "time": sim.time,
@@ -33,32 +47,107 @@ def write_checkpoint(sim, path):
     for name in ("gravity", "cooling", "chemistry"):
         module = getattr(sim, name)
         meta[name] = None if module is None else module.config()
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
-        f.attrs["meta"] = json.dumps(meta)
+    text = json.dumps(meta)
+    with atomic_path(path, overwrite=overwrite) as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["meta"] = text
+        f.attrs["meta_sha256"] = digest(text)
         g = f.create_group("state")
         for name in _ARRAYS:
-            g.create_dataset(name, data=getattr(sim, name))
+            create_dataset(g, name, getattr(sim, name))
         if sim.abundances is not None:
-            g.create_dataset("abundances", data=sim.abundances)
+            create_dataset(g, "abundances", sim.abundances)
         hist = f.create_group("history")
         rows = sim._history
-        hist.create_dataset("scalars", data=np.array([[r[0], r[1], r[2], r[3], r[5], r[6], r[7],
-                                                       r[8]] for r in rows]))
-        hist.create_dataset("momentum", data=np.array([r[4] for r in rows]))
+        create_dataset(hist, "scalars", [[r[0], r[1], r[2], r[3], r[5], r[6], r[7], r[8]]
+                                         for r in rows])
+        create_dataset(hist, "momentum", [r[4] for r in rows])
 
 
 def read_checkpoint(path):
-    """Read a checkpoint: ``(meta, state, history)`` with plain dicts and arrays."""
-    with h5py.File(path, "r") as f:
-        if "meta" not in f.attrs:
-            raise ValueError(f"{path} is not a gsph checkpoint (no 'meta' attribute)")
-        meta = json.loads(f.attrs["meta"])
-        if meta.get("format") != FORMAT:
-            raise ValueError(f"{path}: unknown checkpoint format {meta.get('format')!r}")
-        state = {name: f["state"][name][()] for name in _ARRAYS + ("abundances",)
-                 if name in f["state"]}
-        scal = f["history/scalars"][()]
-        mom = f["history/momentum"][()]
+    """Read a checkpoint: ``(meta, state, history)`` with plain dicts and arrays.
+
+    Raises a ValueError naming the file and the field when a checksum fails or the contents
+    are invalid (module docstring).
+    """
+    path = os.fsdecode(path)
+    try:
+        f = h5py.File(path, "r")
+    except OSError as err:
+        raise type(err)(f"cannot open {path} as an HDF5 checkpoint: {err}") from err
+    with f:
+        meta = _meta(f, path)
+        names = _ARRAYS + (("abundances",) if "abundances" in f["state"] else ())
+        state = {name: read_dataset(f["state"], name, path) for name in names}
+        scal = read_dataset(f, "history/scalars", path)
+        mom = read_dataset(f, "history/momentum", path)
+    _check_state(state, path)
+    if len(scal) and (scal.shape[1:] != (8,) or mom.shape != (len(scal), 3)
+                      or not np.all(np.isfinite(scal[:, 1]))):
+        raise ValueError(f"{path}: the history datasets are invalid (shapes {scal.shape} and "
+                         f"{mom.shape}, or a non-finite step number)")
     history = [(r[0], int(r[1]), r[2], r[3], m, r[4], r[5], r[6], r[7])
                for r, m in zip(scal, mom)]
     return meta, state, history
+
+
+def _meta(f, path):
+    """The verified and checked ``meta`` dict of open checkpoint ``f``."""
+    if "meta" not in f.attrs or "state" not in f:
+        raise ValueError(f"{path} is not a gsph checkpoint (no 'meta' attribute or 'state' "
+                         "group)")
+    text = f.attrs["meta"]
+    text = text.decode() if isinstance(text, bytes) else str(text)
+    try:
+        meta = json.loads(text)
+    except ValueError as err:
+        raise ValueError(f"{path}: the 'meta' attribute is not valid JSON ({err}); the file "
+                         "is corrupted") from err
+    fmt = meta.get("format") if isinstance(meta, dict) else None
+    if fmt == FORMAT:
+        stored = f.attrs.get("meta_sha256")
+        stored = stored.decode() if isinstance(stored, bytes) else stored
+        if stored != digest(text):
+            raise ValueError(f"{path}: the 'meta' attribute does not match its SHA-256 "
+                             "('meta_sha256'): the file was altered or is corrupted; use an "
+                             "earlier copy")
+    elif fmt == _UNVERIFIED:
+        warnings.warn(f"{path} is a {_UNVERIFIED} file, written without checksums: read "
+                      "unverified; write a new checkpoint to get them", stacklevel=3)
+    else:
+        raise ValueError(f"{path}: unknown checkpoint format {fmt!r} (this gsph reads "
+                         f"{FORMAT!r} and {_UNVERIFIED!r})")
+    missing = [k for k in _META_KEYS if k not in meta]
+    if missing:
+        raise ValueError(f"{path}: the checkpoint metadata lack {missing}")
+    for key in ("time", "last_dt"):
+        val = meta[key]
+        if (not isinstance(val, numbers.Real) or isinstance(val, bool)
+                or not np.isfinite(val) or val < 0):
+            raise ValueError(f"{path}: checkpoint {key} = {val!r}; it must be a finite "
+                             "number >= 0")
+    n = meta["step_count"]
+    if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 0:
+        raise ValueError(f"{path}: checkpoint step_count = {n!r}; it must be an integer >= 0")
+    return meta
+
+
+def _check_state(state, path):
+    """Refuse particle arrays of inconsistent shapes, of the wrong type, or with NaN or inf."""
+    mass = state["mass"]
+    if mass.ndim != 1:
+        raise ValueError(f"{path}: state/mass has shape {mass.shape}, expected (N,)")
+    n = len(mass)
+    shapes = {"pos": (n, 3), "vel": (n, 3), "mass": (n,), "u": (n,), "h": (n,), "ids": (n,)}
+    for name, arr in state.items():
+        want = shapes.get(name, (n, arr.shape[-1] if arr.ndim == 2 else "n_species"))
+        if arr.shape != want:
+            raise ValueError(f"{path}: state/{name} has shape {arr.shape}, expected {want} "
+                             f"({n} particles in state/mass)")
+        kinds = "iu" if name == "ids" else "f"
+        if arr.dtype.kind not in kinds:
+            raise ValueError(f"{path}: state/{name} has dtype {arr.dtype}, expected "
+                             f"{'integers' if name == 'ids' else 'floating point'}")
+        if kinds == "f" and not np.all(np.isfinite(arr)):
+            bad = ~np.isfinite(arr.reshape(n, -1)).all(axis=1)
+            raise ValueError(f"{path}: state/{name} holds NaN or inf (first bad particle "
+                             f"{int(np.argmax(bad))})")

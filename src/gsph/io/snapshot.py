@@ -3,14 +3,21 @@
 ``/Header`` (Gadget keys), ``/Units`` (the five SWIFT cgs keys), ``/PartType0`` (gas
 fields, each with its unit exponents and a readable ``units`` string) and ``/gsph``
 (provenance). Writes go to a temporary file that is renamed into place, so a crash during
-a write never leaves a truncated snapshot behind.
+a write never leaves a truncated snapshot behind; a write-protected file is replaced only
+with ``overwrite=True``.
+
+Every dataset carries an HDF5 fletcher32 checksum, and ``/gsph`` the SHA-256 of all the
+file's attributes (header, units, field units, provenance) in ``attributes_sha256``:
+:func:`read` refuses, and :func:`check` reports, a corrupted dataset or attribute. Snapshots
+written before the checksums (no ``attributes_sha256``) are read unverified.
 """
 import json
+import os
 
 import h5py
 import numpy as np
 
-from ._atomic import atomic_path
+from ._atomic import atomic_path, attributes_digest, create_dataset, read_dataset
 from ..units import QUANTITY_EXPONENTS, UnitSystem
 
 __all__ = ["write", "read", "check", "yt_load"]
@@ -30,6 +37,9 @@ _FIELDS = {
 #: dataset per chemical species (snapshot variable ``x_<name>`` <-> ``Abundance_<name>``).
 _OPTIONAL = {"Potential": ("phi", "specific_energy")}
 _SPECIES_PREFIX = ("x_", "Abundance_")
+
+#: Where the SHA-256 of all the file's other attributes is stored (object, attribute).
+_DIGEST = ("/gsph", "attributes_sha256")
 
 
 def _optional_fields(names):
@@ -52,9 +62,10 @@ def _variable(dataset):
 CUBIC_EQUIVALENT = (20.0 / 3.0) ** 0.5
 
 
-def write(ds, path):
-    """Write a snapshot Dataset (from ``Simulation.snapshot()``) to ``path`` atomically."""
-    with atomic_path(path) as tmp:
+def write(ds, path, overwrite=False):
+    """Write a snapshot Dataset (from ``Simulation.snapshot()``) to ``path`` atomically;
+    ``overwrite=True`` replaces a write-protected file."""
+    with atomic_path(path, overwrite=overwrite) as tmp:
         with h5py.File(tmp, "w") as f:
             n = ds.sizes["particle"]
             hdr = f.create_group("Header")
@@ -84,7 +95,7 @@ def write(ds, path):
             fields = [(d, var, kind) for d, (var, kind) in _FIELDS.items()]
             for name, var, kind in fields + _optional_fields(list(ds.data_vars)):
                 el, em, et = QUANTITY_EXPONENTS(kind, dim)
-                d = part.create_dataset(name, data=ds[var].values)
+                d = create_dataset(part, name, ds[var].values)
                 d.attrs["U_L exponent"] = float(el)
                 d.attrs["U_M exponent"] = float(em)
                 d.attrs["U_t exponent"] = float(et)
@@ -92,23 +103,26 @@ def write(ds, path):
                 d.attrs["U_T exponent"] = 0.0
                 for key in ("units", "long_name", "description"):
                     d.attrs[key] = ds[var].attrs[key]
-            d = part.create_dataset("SmoothingLength", data=CUBIC_EQUIVALENT * ds["h"].values)
+            d = create_dataset(part, "SmoothingLength", CUBIC_EQUIVALENT * ds["h"].values)
             d.attrs.update({k: v for k, v in part["GaussianWidth"].attrs.items()
                             if k != "description"})
             d.attrs["kernel"] = "cubic"
             d.attrs["description"] = ("compact-support radius H of the cubic spline with the "
                                       "second moment of gsph's Gaussian: H = sqrt(20/3) h; "
                                       "the Gaussian width h is GaussianWidth")
-            part.create_dataset("ParticleIDs", data=ds["particle_id"].values)
+            create_dataset(part, "ParticleIDs", ds["particle_id"].values)
             prov = f.create_group("gsph")
             prov.attrs["attrs"] = json.dumps({k: (v.item() if hasattr(v, "item") else v)
                                               for k, v in ds.attrs.items()})
+            prov.attrs[_DIGEST[1]] = attributes_digest(f, _DIGEST)
 
 
 def read(path):
-    """Read a gsph-HDF5 snapshot back into an ``xarray.Dataset``."""
+    """Read a gsph-HDF5 snapshot back into an ``xarray.Dataset``; a ValueError naming the
+    file and the dataset when a checksum fails."""
     import xarray as xr
 
+    path = os.fsdecode(path)
     with h5py.File(path, "r") as f:
         code = f["Header"].attrs.get("Code", b"") if "Header" in f else b""
         if (code.decode() if isinstance(code, bytes) else code) != "gsph":
@@ -118,12 +132,15 @@ def read(path):
         optional = [d for d in part if d in _OPTIONAL or d.startswith(_SPECIES_PREFIX[1])]
         for name in list(_FIELDS) + optional:
             var = _variable(name)
-            arr = part[name][()]
+            arr = read_dataset(part, name, path)
             dims = ("particle", "xyz") if arr.ndim == 2 else ("particle",)
             data[var] = (dims, arr, {k: part[name].attrs[k]
                                      for k in ("units", "long_name", "description")})
+        problem = _attributes_problem(f)
+        if problem:
+            raise ValueError(f"{path}: {problem}")
         attrs = json.loads(f["gsph"].attrs["attrs"])
-        ids = part["ParticleIDs"][()]
+        ids = read_dataset(part, "ParticleIDs", path)
     return xr.Dataset(data, coords={"particle_id": ("particle", ids), "xyz": ["x", "y", "z"]},
                       attrs=attrs)
 
@@ -134,6 +151,18 @@ _HEADER_KEYS = ("Code", "NumPart_ThisFile", "NumPart_Total", "NumPart_Total_High
 _UNIT_KEYS = ("Unit length in cgs (U_L)", "Unit mass in cgs (U_M)", "Unit time in cgs (U_t)",
               "Unit current in cgs (U_I)", "Unit temperature in cgs (U_T)")
 _FORBIDDEN = ("Config", "Constants", "FOF", "Group", "Subhalo", "Policy")
+
+
+def _attributes_problem(f):
+    """What is wrong with the provenance and attributes of open snapshot ``f``, or None."""
+    if "gsph" not in f or "attrs" not in f["gsph"].attrs:
+        return "missing /gsph provenance group or its 'attrs'"
+    stored = f["gsph"].attrs.get(_DIGEST[1])
+    stored = stored.decode() if isinstance(stored, bytes) else stored
+    if stored is not None and stored != attributes_digest(f, _DIGEST):
+        return (f"the attributes do not match their SHA-256 (/gsph {_DIGEST[1]}): the file "
+                "was altered or is corrupted")
+    return None
 
 
 def check(path):
@@ -168,18 +197,26 @@ def check(path):
             return problems + ["missing /PartType0"]
         part = f["PartType0"]
         n = int(hdr["NumPart_ThisFile"][0]) if "NumPart_ThisFile" in hdr else -1
-        for name in list(_FIELDS) + ["SmoothingLength", "ParticleIDs"]:
-            if name not in part:
-                problems.append(f"/PartType0 lacks {name!r}")
+        fields = list(_FIELDS) + ["SmoothingLength", "ParticleIDs"]
+        problems += [f"/PartType0 lacks {name!r}" for name in fields if name not in part]
+        fields += [d for d in part if d in _OPTIONAL or d.startswith(_SPECIES_PREFIX[1])]
+        for name, d in part.items():
+            if not isinstance(d, h5py.Dataset):
                 continue
-            d = part[name]
+            try:
+                arr = d[()]
+            except OSError as err:
+                problems.append(f"/PartType0/{name} is corrupted (its data fail the HDF5 "
+                                f"checksum: {err})")
+                continue
+            if name not in fields:
+                continue
             if d.shape[0] != n:
                 problems.append(f"/PartType0/{name} has {d.shape[0]} rows, Header says {n}")
             if name != "ParticleIDs":
                 for key in ("U_L exponent", "U_M exponent", "U_t exponent", "units"):
                     if key not in d.attrs:
                         problems.append(f"/PartType0/{name} lacks the attribute {key!r}")
-                arr = d[()]
                 if not np.all(np.isfinite(arr)):
                     problems.append(f"/PartType0/{name} holds NaN or inf")
         for name in ("Coordinates", "Velocities"):
@@ -188,8 +225,9 @@ def check(path):
         if "Metallicity" in part and part["Metallicity"].ndim == 1:
             problems.append("a 1-D /PartType0/Metallicity makes readers take the file for "
                             "another code's")
-        if "gsph" not in f:
-            problems.append("missing /gsph provenance group")
+        problem = _attributes_problem(f)
+        if problem:
+            problems.append(problem)
     return problems
 
 

@@ -54,6 +54,8 @@ def shock_tube(left, right, n=640, gamma=1.4, dim=1, x_range=(-0.5, 0.5), x_inte
     right part the spacing that its density implies (``n rho_R/rho_L`` particles in 1D).
     In 2D and 3D the tube is a slab periodic in y (and z) of the given ``width``
     (default: wide enough for the smoothing kernels, 12 lattice spacings of the sparser side).
+    A density ratio too large for the right part to get one particle at this ``n`` raises
+    ValueError with the ``n`` it needs.
 
     Parameters
     ----------
@@ -112,9 +114,16 @@ def shock_tube(left, right, n=640, gamma=1.4, dim=1, x_range=(-0.5, 0.5), x_inte
     n_tl = max(1, int(round(width / s_left)))
     n_tr = max(1, int(round(width / s_right)))
     pos_l, vol_l = _slab(x0, xi, s_left, width, n_tl, dim)
-    pos_r, vol_r = _slab(xi, x1, s_right if dim == 1 else
-                         left["rho"] * vol_l / (right["rho"] * (width / n_tr) ** (dim - 1)),
-                         width, n_tr, dim)
+    sx_right = s_right if dim == 1 else \
+        left["rho"] * vol_l / (right["rho"] * (width / n_tr) ** (dim - 1))
+    if round((x1 - xi) / sx_right) < 1:
+        n_min = math.ceil(0.5 * n * sx_right / (x1 - xi))
+        raise ValueError(f"with particles of equal mass, the right state (rho = {right['rho']:g}"
+                         f", {right['rho'] / left['rho']:.3g} of the left's) gets no particle "
+                         f"in its {x1 - xi:g} of the tube at n = {n} (its spacing would be "
+                         f"{sx_right:.3g}); raise n to at least about {n_min} or the right "
+                         "density")
+    pos_r, vol_r = _slab(xi, x1, sx_right, width, n_tr, dim)
     pos = np.concatenate([pos_l, pos_r])
     nl = len(pos_l)
     smooth = float(smooth)

@@ -11,18 +11,30 @@ backward Euler: one step of h (y_a) and two of h/2 (y_b) give y = 2 y_b - y_a (s
 order, L-stable: R(z) = 2/(1-z/2)^2 - 1/(1-z) -> 0 as z -> -inf) and the error estimate
 |y_b - y_a|. The implicit equations are solved by Newton's method with a finite-difference
 Jacobian. A substep is accepted when the error is below ``atol + rtol |y|`` and the change
-of every component is below ``dy_max``; the result is clipped to [lo, hi].
+of every component is below ``dy_max``; the result is clipped to [lo, hi], and where lo
+is a hard end (cooling without a floor: u has reached 0) the integration stops there.
+
+Failures are never silent: a user rate runs inside ``try``/``except`` (an exception
+becomes NaN), and the first non-finite rate ends the integration of that particle with
+:data:`BAD_RATE`, which the particle loops report and Python raises as
+:class:`SourceTermError`. A checkpoint's rate is re-imported only from gsph or from a
+module already imported, and only when its code matches the stored fingerprint.
 """
+import hashlib
 import importlib
 import math
 import os
+import sys
+import types as pytypes
 
 import numba
 import numpy as np
 from numba import types
 
-__all__ = ["COOLING_SIG", "NETWORK_SIG", "compile_hook", "function_ref", "import_function",
-           "cgs_factors", "integrate", "no_cooling", "no_network", "COOLING", "NETWORK"]
+__all__ = ["COOLING_SIG", "NETWORK_SIG", "SourceTermError", "compile_hook", "hook_name",
+           "function_ref", "fingerprint", "import_function", "cgs_factors", "integrate",
+           "no_cooling", "no_network", "COOLING", "NETWORK", "TOO_MANY_SUBSTEPS", "BAD_RATE",
+           "U_MIN"]
 
 #: rate(rho, u, abundances, t, params) -> du/dt
 COOLING_SIG = types.float64(types.float64, types.float64, types.float64[::1], types.float64,
@@ -33,14 +45,47 @@ NETWORK_SIG = types.void(types.float64, types.float64, types.float64[::1], types
 COOLING = 0
 NETWORK = 1
 MAX_NEWTON = 30
+#: What :func:`integrate` returns instead of a substep count: more than ``max_steps``
+#: substeps were needed; the rate raised or was not finite.
+TOO_MANY_SUBSTEPS = -1
+BAD_RATE = -2
+#: The smallest u a cooling rate is evaluated at and cooling may leave; less is u = 0.
+#: Well above the smallest float64, so that rate / u stays finite for any usual rate.
+U_MIN = 1e-150
 _HOOKS = {}
+
+
+class SourceTermError(RuntimeError):
+    """A cooling or chemistry step failed: its rate raised or was not finite, a particle
+    lost all its energy, or the substeps did not suffice."""
+
+
+def _guarded(rate, sig):
+    """A function calling ``rate`` with signature ``sig`` that turns an exception raised
+    inside it into a NaN rate (Numba's ``try``/``except``, which catches ``Exception``)."""
+    if sig == COOLING_SIG:
+        def guarded(rho, u, abundances, t, params):
+            try:
+                r = rate(rho, u, abundances, t, params)
+            except Exception:
+                r = math.nan
+            return r
+    else:
+        def guarded(rho, u, abundances, t, params, out):
+            try:
+                rate(rho, u, abundances, t, params, out)
+            except Exception:
+                out[:] = math.nan
+    return guarded
 
 
 def compile_hook(rate, sig, what):
     """``rate`` (an ``@numba.njit`` function) as a Numba C callback of signature ``sig``.
 
-    Built-in rates (defined in gsph) are cached on disk; user rates are compiled once per
-    process. Raises TypeError with the expected signature when ``rate`` does not fit.
+    Built-in rates (defined in gsph) are compiled as they are and cached on disk; a user
+    rate is compiled once per process inside a guard that turns its exceptions into NaN
+    (:func:`_guarded`). Raises TypeError with the expected signature when ``rate`` does
+    not fit.
     """
     if not callable(rate):
         raise TypeError(f"{what} rate must be a @numba.njit function, got {rate!r}")
@@ -51,11 +96,18 @@ def compile_hook(rate, sig, what):
     if key not in _HOOKS:
         builtin = os.path.dirname(rate.py_func.__code__.co_filename) == os.path.dirname(__file__)
         try:
-            _HOOKS[key] = numba.cfunc(sig, cache=builtin)(rate.py_func)
+            _HOOKS[key] = (numba.cfunc(sig, cache=True)(rate.py_func) if builtin
+                           else numba.cfunc(sig)(_guarded(rate, sig)))
         except (numba.core.errors.TypingError, TypeError) as err:
             raise TypeError(f"{what} rate {rate.py_func.__qualname__!r} does not compile for "
                             f"the signature {sig}: {err}") from None
     return _HOOKS[key]
+
+
+def hook_name(func):
+    """'module:qualname' of a function (for messages)."""
+    func = getattr(func, "py_func", func)
+    return f"{func.__module__}:{func.__qualname__}"
 
 
 def function_ref(func):
@@ -64,18 +116,81 @@ def function_ref(func):
     if "<locals>" in func.__qualname__:
         raise ValueError(f"rate {func.__qualname__!r} is defined inside a function and cannot "
                          "be stored in a config; define it at module level")
-    return f"{func.__module__}:{func.__qualname__}"
+    return hook_name(func)
 
 
-def import_function(ref):
-    """Inverse of :func:`function_ref`."""
+def fingerprint(func):
+    """sha256 of what Numba compiles for ``func``: the bytecode, constants and names of
+    its code, and the same of the functions, constants and arrays it reads from its
+    globals (Numba freezes those), so a config can tell whether a re-imported rate is the
+    one it was written with."""
+    digest = hashlib.sha256()
+    _digest_function(getattr(func, "py_func", func), digest, set())
+    return digest.hexdigest()
+
+
+_SCALARS = (bool, int, float, complex, str, bytes)
+
+
+def _digest_function(func, digest, seen):
+    seen.add(func)
+    for name in _digest_code(func.__code__, digest):
+        value = func.__globals__.get(name)
+        value = getattr(value, "py_func", value)
+        if isinstance(value, pytypes.FunctionType):
+            if value not in seen:
+                _digest_function(value, digest, seen)
+        elif isinstance(value, np.ndarray):
+            digest.update(f"{name}={value.dtype}{value.shape}".encode() + value.tobytes())
+        elif isinstance(value, _SCALARS) or (isinstance(value, tuple)
+                                             and all(isinstance(v, _SCALARS) for v in value)):
+            digest.update(f"{name}={value!r}".encode())
+
+
+def _digest_code(code, digest):
+    """Feed a code object (and the code objects among its constants) to ``digest``;
+    returns the global and attribute names it uses."""
+    digest.update(code.co_code)
+    names = list(code.co_names)
+    digest.update(repr(names).encode())
+    for const in code.co_consts:
+        if isinstance(const, pytypes.CodeType):
+            names += _digest_code(const, digest)
+        elif isinstance(const, frozenset):
+            digest.update(repr(sorted(map(repr, const))).encode())
+        else:
+            digest.update(repr(const).encode())
+    return names
+
+
+def import_function(ref, sha256, what):
+    """Inverse of :func:`function_ref` for a config, with ``sha256`` its
+    :func:`fingerprint`. Nothing is imported but gsph's own modules: a rate from any other
+    module is looked up only where that module is already imported (``__main__``, a
+    module of the user's), so a config never runs code; and it must match ``sha256``.
+    Raises ValueError otherwise, saying to pass the model to ``Simulation.restart``."""
     module, _, qualname = ref.partition(":")
+    explicit = f"pass {what}= (the model with its rate) to Simulation.restart"
+    if module != "gsph" and not module.startswith("gsph.") and module not in sys.modules:
+        raise ValueError(f"{what} rate {ref!r} is in module {module!r}, which is not "
+                         f"imported, and a config never imports code: {explicit}, or import "
+                         f"that module first")
     try:
         obj = importlib.import_module(module)
         for part in qualname.split("."):
             obj = getattr(obj, part)
-    except (ImportError, AttributeError) as err:
-        raise ValueError(f"cannot re-import rate {ref!r}: {err}") from None
+    except (ImportError, AttributeError, TypeError, ValueError) as err:
+        raise ValueError(f"cannot re-import {what} rate {ref!r} ({err}): {explicit}") from None
+    if not numba.extending.is_jitted(obj):
+        raise ValueError(f"{what} rate {ref!r} is {obj!r}, not a @numba.njit function: "
+                         f"{explicit}")
+    if sha256 is None:
+        raise ValueError(f"the config records no fingerprint of {what} rate {ref!r}, so the "
+                         f"function found under that name cannot be checked: {explicit}")
+    if fingerprint(obj) != sha256:
+        raise ValueError(f"{what} rate {ref!r} is not the function the config was written "
+                         f"with (its code or constants differ, or another Python version "
+                         f"compiled it): {explicit}")
     return obj
 
 
@@ -89,11 +204,13 @@ def cgs_factors(units, what):
 
 @numba.njit(cache=True)
 def _rhs(kind, crate, nrate, y, out, rho, u0, ab, full, fout, t, params, closure):
-    """dy/dt: d ln(u)/dt for cooling, the solved species' rates for a network."""
+    """dy/dt: d ln(u)/dt for cooling (the rate sees u >= U_MIN), the solved species' rates
+    for a network; False where the rate is not finite."""
     if kind == COOLING:
-        u = u0 * math.exp(y[0])
-        out[0] = crate(rho, u, ab, t, params) / u
-        return
+        u = max(u0 * math.exp(y[0]), U_MIN)
+        r = crate(rho, u, ab, t, params)
+        out[0] = r / u
+        return math.isfinite(r)
     j = 0
     s = 0.0
     for k in range(full.shape[0]):
@@ -104,11 +221,14 @@ def _rhs(kind, crate, nrate, y, out, rho, u0, ab, full, fout, t, params, closure
     if closure >= 0:
         full[closure] = 1.0 - s
     nrate(rho, u0, full, t, params, fout)
+    finite = True
     j = 0
     for k in range(full.shape[0]):
         if k != closure:
             out[j] = fout[k]
+            finite = finite and math.isfinite(fout[k])
             j += 1
+    return finite
 
 
 @numba.njit(cache=True)
@@ -144,7 +264,7 @@ def _solve(a, b):
 def _backward_euler(kind, crate, nrate, y0, h, y, rho, u0, ab, t1, params, closure, atol, rtol,
                     dy_max, work, jac, full, fout):
     """Solve y = y0 + h f(y, t1) by Newton's method (finite-difference Jacobian), starting
-    from y = y0; False when it does not converge."""
+    from y = y0; 0 when it converges, 1 when not, BAD_RATE for a non-finite rate."""
     n = y0.shape[0]
     f = work[0]
     f2 = work[1]
@@ -152,13 +272,17 @@ def _backward_euler(kind, crate, nrate, y0, h, y, rho, u0, ab, t1, params, closu
     for k in range(n):
         y[k] = y0[k]
     for _ in range(MAX_NEWTON):
-        _rhs(kind, crate, nrate, y, f, rho, u0, ab, full, fout, t1, params, closure)
+        if not _rhs(kind, crate, nrate, y, f, rho, u0, ab, full, fout, t1, params, closure):
+            return BAD_RATE
         for c in range(n):
             d = 1.5e-8 * max(abs(y[c]), atol / rtol if rtol > 0.0 else 1.0)
             yc = y[c]
             y[c] = yc + d
-            _rhs(kind, crate, nrate, y, f2, rho, u0, ab, full, fout, t1, params, closure)
+            finite = _rhs(kind, crate, nrate, y, f2, rho, u0, ab, full, fout, t1, params,
+                          closure)
             y[c] = yc
+            if not finite:
+                return BAD_RATE
             for r in range(n):
                 jac[r, c] = -h * (f2[r] - f[r]) / d
             jac[c, c] += 1.0
@@ -166,9 +290,9 @@ def _backward_euler(kind, crate, nrate, y0, h, y, rho, u0, ab, t1, params, closu
         for k in range(n):
             dy[k] = y0[k] + h * f[k] - y[k]
             if not math.isfinite(dy[k]):
-                return False
+                return 1
         if not _solve(jac, dy):
-            return False
+            return 1
         for k in range(n):
             big = max(big, abs(dy[k]))
         scale = 1.0 if big <= 2.0 * dy_max else 2.0 * dy_max / big
@@ -178,15 +302,17 @@ def _backward_euler(kind, crate, nrate, y0, h, y, rho, u0, ab, t1, params, closu
             if abs(dy[k]) > 1e-3 * (atol + rtol * abs(y[k])):
                 done = False
         if done:
-            return True
-    return False
+            return 0
+    return 1
 
 
 @numba.njit(cache=True)
 def integrate(kind, crate, nrate, y, lo, hi, rho, u0, ab, t, dt, params, closure, atol, rtol,
-              dy_max, max_steps, n_full):
-    """Advance ``y`` in place from t to t + dt (module docstring); returns the number of
-    substeps tried, or -1 when ``max_steps`` did not suffice."""
+              dy_max, max_steps, n_full, stop_at_lo):
+    """Advance ``y`` in place from t to t + dt, or with ``stop_at_lo`` until a component
+    reaches ``lo`` (module docstring); returns the number of substeps tried,
+    TOO_MANY_SUBSTEPS when ``max_steps`` did not suffice, or BAD_RATE at the first
+    non-finite rate."""
     n = y.shape[0]
     work = np.empty((8, n))
     jac = np.empty((n, n))
@@ -197,7 +323,8 @@ def integrate(kind, crate, nrate, y, lo, hi, rho, u0, ab, t, dt, params, closure
     yb = work[5]
     ynew = work[6]
     f0 = work[7]
-    _rhs(kind, crate, nrate, y, f0, rho, u0, ab, full, fout, t, params, closure)
+    if not _rhs(kind, crate, nrate, y, f0, rho, u0, ab, full, fout, t, params, closure):
+        return BAD_RATE
     h = dt
     for k in range(n):
         if f0[k] != 0.0:
@@ -206,19 +333,23 @@ def integrate(kind, crate, nrate, y, lo, hi, rho, u0, ab, t, dt, params, closure
     tries = 0
     while elapsed < dt:
         if tries >= max_steps:
-            return -1
+            return TOO_MANY_SUBSTEPS
         tries += 1
         last = h >= dt - elapsed
         if last:
             h = dt - elapsed
         ts = t + elapsed
-        ok = _backward_euler(kind, crate, nrate, y, h, ya, rho, u0, ab, ts + h, params, closure,
+        st = _backward_euler(kind, crate, nrate, y, h, ya, rho, u0, ab, ts + h, params, closure,
                              atol, rtol, dy_max, work, jac, full, fout)
-        ok = ok and _backward_euler(kind, crate, nrate, y, 0.5 * h, ym, rho, u0, ab, ts + 0.5 * h,
-                                    params, closure, atol, rtol, dy_max, work, jac, full, fout)
-        ok = ok and _backward_euler(kind, crate, nrate, ym, 0.5 * h, yb, rho, u0, ab, ts + h,
-                                    params, closure, atol, rtol, dy_max, work, jac, full, fout)
-        if not ok:
+        if st == 0:
+            st = _backward_euler(kind, crate, nrate, y, 0.5 * h, ym, rho, u0, ab, ts + 0.5 * h,
+                                 params, closure, atol, rtol, dy_max, work, jac, full, fout)
+        if st == 0:
+            st = _backward_euler(kind, crate, nrate, ym, 0.5 * h, yb, rho, u0, ab, ts + h,
+                                 params, closure, atol, rtol, dy_max, work, jac, full, fout)
+        if st == BAD_RATE:
+            return BAD_RATE
+        if st != 0:
             h *= 0.25
             continue
         err = 0.0
@@ -231,8 +362,12 @@ def integrate(kind, crate, nrate, y, lo, hi, rho, u0, ab, t, dt, params, closure
         if err > 1.0 or change > dy_max:
             h *= max(0.1, grow)
             continue
+        stop = False
         for k in range(n):
             y[k] = ynew[k]
+            stop = stop or (stop_at_lo and y[k] <= lo)
+        if stop:
+            return tries
         elapsed = dt if last else elapsed + h
         h *= max(0.2, grow)
     return tries

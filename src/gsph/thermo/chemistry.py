@@ -15,8 +15,7 @@ from numba import prange
 
 from .._jit import hot_loop
 from . import _stiff
-from .cooling import (K_B, M_H, SourceTerm, _check_arrays, _finite, _positive,
-                      model_from_config)
+from .cooling import K_B, M_H, SourceTerm, _check_arrays, _positive, model_from_config
 
 __all__ = ["Network", "HydrogenIonisation", "chemistry_from_config"]
 
@@ -25,9 +24,10 @@ T_HI = 157807.0
 
 
 @hot_loop
-def _react(crate, nrate, rho, u, ab, t, dt, params, closure, atol, rtol, max_steps, tries):
-    """Advance ab[i] in place for every particle; substeps into tries (``crate`` is the
-    placeholder cooling hook the shared integrator takes)."""
+def _react(crate, nrate, rho, u, ab, t, dt, params, closure, atol, rtol, max_steps, status):
+    """Advance ab[i] in place for every particle; status[i] = substeps, or
+    TOO_MANY_SUBSTEPS or BAD_RATE where it failed (``crate`` is the placeholder cooling
+    hook the shared integrator takes)."""
     ns = ab.shape[1]
     for i in prange(u.shape[0]):
         y = np.empty(ns - 1 if closure >= 0 else ns)
@@ -36,9 +36,9 @@ def _react(crate, nrate, rho, u, ab, t, dt, params, closure, atol, rtol, max_ste
             if k != closure:
                 y[j] = ab[i, k]
                 j += 1
-        tries[i] = _stiff.integrate(_stiff.NETWORK, crate, nrate, y, 0.0, 1.0, rho[i], u[i],
-                                    ab[i], t, dt, params, closure, atol, rtol, 0.2, max_steps,
-                                    ns)
+        status[i] = _stiff.integrate(_stiff.NETWORK, crate, nrate, y, 0.0, 1.0, rho[i], u[i],
+                                     ab[i], t, dt, params, closure, atol, rtol, 0.2, max_steps,
+                                     ns, False)
         j = 0
         s = 0.0
         for k in range(ns):
@@ -193,7 +193,12 @@ class Network(SourceTerm):
         raise NotImplementedError(f"{self!r} has no analytic equilibrium")
 
     def apply(self, rho, u, abundances, t, dt):
-        """Advance ``abundances`` (N, n_species) in place from t to t + dt (code units)."""
+        """Advance ``abundances`` (N, n_species) in place from t to t + dt (code units).
+
+        Raises :class:`gsph.thermo.SourceTermError` (a RuntimeError), leaving the
+        abundances unchanged, naming the first particle where the rate raised or was not
+        finite or that needed more than ``max_substeps`` substeps.
+        """
         self._ready()
         _check_arrays(rho, u, abundances)
         if abundances.shape[1] != len(self.species):
@@ -203,27 +208,23 @@ class Network(SourceTerm):
             raise ValueError("abundances must lie in [0, 1]")
         dt = _positive(dt, "dt", allow_zero=True)
         closure = -1 if self.closure is None else self.species.index(self.closure)
-        tries = np.empty(u.shape[0], dtype=np.int64)
-        _react(u.shape[0], _stiff.no_cooling(), self._hook, rho, u, abundances, float(t), dt,
-               self._params, closure, self.atol, self.rtol, self.max_substeps, tries)
-        if tries.size and tries.min() < 0:
-            bad = int(np.argmin(tries))
-            raise RuntimeError(f"{self!r}: particle {bad} needed more than {self.max_substeps} "
-                               f"substeps (rho={rho[bad]}, u={u[bad]})")
-        self.substeps = int(tries.max()) if tries.size else 0
+        new = abundances.copy()
+        status = np.empty(u.shape[0], dtype=np.int64)
+        _react(u.shape[0], _stiff.no_cooling(), self._hook, rho, u, new, float(t), dt,
+               self._params, closure, self.atol, self.rtol, self.max_substeps, status)
+        self.substeps = self._raise_failed(status, rho, u)
+        abundances[:] = new
 
     def _model(self):
         """Model name and its own arguments (config and repr)."""
-        return "Network", {"species": list(self.species), "rate": _stiff.function_ref(self.rate),
+        return "Network", {"species": list(self.species), "rate": _stiff.hook_name(self.rate),
                            "params": list(self.params), "initial": self._initial.tolist(),
                            "closure": self.closure}
 
     def config(self):
         """Plain dict describing this network (for checkpoints); see
         :func:`chemistry_from_config`."""
-        model, kwargs = self._model()
-        return {"model": model, **kwargs, "rtol": self.rtol, "atol": self.atol,
-                "max_substeps": self.max_substeps}
+        return self._config(rtol=self.rtol, atol=self.atol, max_substeps=self.max_substeps)
 
     def __repr__(self):
         model, kwargs = self._model()
@@ -293,17 +294,13 @@ class HydrogenIonisation(Network):
     def _model(self):
         return "HydrogenIonisation", {"temperature": self.temperature, "x_e_min": self.x_e_min}
 
-    def config(self):
-        model, kwargs = self._model()
-        return {"model": model, **kwargs, "rtol": self.rtol, "atol": self.atol,
-                "max_substeps": self.max_substeps}
-
 
 _MODELS = {"Network": Network, "HydrogenIonisation": HydrogenIonisation}
 
 
 def chemistry_from_config(cfg):
-    """The network described by ``cfg`` (from a network's ``config()``).
+    """The network described by ``cfg`` (from a network's ``config()``); a user rate is
+    looked up as by :func:`gsph.thermo.cooling_from_config`.
 
     Examples
     --------

@@ -7,7 +7,9 @@ returning du/dt in code units and integrates it with the stiff-safe substepping 
 models are subclasses: :class:`PowerLaw` and :class:`ConstantCoolingTime` replace the
 integrator by their exact solution; :class:`KoyamaInutsuka2002` is the ISM
 heating/cooling function. A floor (``u_floor`` in code units and/or ``T_floor`` in K)
-bounds u from below for any step.
+bounds u from below for any step; without one, a particle that would radiate all its
+energy within the step (u <= 0 exactly for a power law with beta < 1, u < 1e-150 for any
+rate) is an error, as is a rate that raises or is not finite.
 """
 import math
 
@@ -20,7 +22,9 @@ from .._jit import hot_loop
 from . import _stiff
 
 __all__ = ["Cooling", "PowerLaw", "ConstantCoolingTime", "KoyamaInutsuka2002",
-           "cooling_from_config", "M_H", "K_B", "KI_GAMMA"]
+           "cooling_from_config", "SourceTermError", "M_H", "K_B", "KI_GAMMA"]
+
+SourceTermError = _stiff.SourceTermError
 
 #: Hydrogen atom mass (g) and Boltzmann constant (erg/K) used for temperatures.
 M_H = 1.6735575e-24
@@ -31,6 +35,8 @@ KI_GAMMA = 2e-26
 
 GENERIC = 0
 EXACT_POWER_LAW = 1
+#: Status of a particle whose u fell to 0 (below U_MIN) with no floor to stop it.
+RADIATED = -3
 
 
 def _check_arrays(rho, u, abundances):
@@ -53,30 +59,44 @@ def _check_arrays(rho, u, abundances):
 
 
 @hot_loop
-def _cool(crate, nrate, method, rho, u, ab, t, dt, params, floor, rtol, max_steps, tries):
-    """u[i] <- u_i(t + dt) for every particle, at least ``floor``; substeps into tries
-    (``nrate`` is the placeholder network hook the shared integrator takes)."""
+def _cool(crate, nrate, method, rho, u, ab, t, dt, params, floor, rtol, max_steps, out,
+          status):
+    """out[i] = u_i(t + dt), at least ``floor``, for every particle; status[i] = substeps,
+    or where it failed TOO_MANY_SUBSTEPS, BAD_RATE (also for an infinite u) or RADIATED
+    (u reached 0, i.e. less than U_MIN, with floor = 0) and out[i] = u[i]. ``nrate`` is
+    the placeholder network hook the shared integrator takes."""
+    bottom = max(floor, _stiff.U_MIN)
     for i in prange(u.shape[0]):
         u0 = u[i]
         if method == EXACT_POWER_LAW:
             unew = _power_law_solution(rho[i], u0, dt, params)
-            tries[i] = 1
+            st = 1
         else:
             y = np.zeros(1)
-            lo = math.log(floor / u0) if floor > 0.0 else -math.inf
-            tries[i] = _stiff.integrate(_stiff.COOLING, crate, nrate, y, lo, math.inf, rho[i],
-                                        u0, ab[i], t, dt, params, -1, rtol, 0.0, 0.5,
-                                        max_steps, 0)
-            unew = floor if y[0] <= lo else u0 * math.exp(y[0])
-        u[i] = max(unew, floor)
+            lo = math.log(bottom / u0)
+            st = _stiff.integrate(_stiff.COOLING, crate, nrate, y, lo, math.inf, rho[i], u0,
+                                  ab[i], t, dt, params, -1, rtol, 0.0, 0.5, max_steps, 0,
+                                  floor == 0.0)
+            unew = 0.0 if y[0] <= lo else u0 * math.exp(y[0])
+        unew = max(unew, floor)
+        if st >= 0 and unew < bottom:
+            st = RADIATED
+        elif st >= 0 and unew == math.inf:
+            st = _stiff.BAD_RATE
+        out[i] = unew if st >= 0 else u0
+        status[i] = st
 
 
 @hot_loop
 def _cooling_times(crate, rho, u, ab, t, params, out):
-    """out[i] = |u_i / (du/dt)_i| (inf where the rate vanishes)."""
+    """out[i] = |u_i / (du/dt)_i| (inf where the rate vanishes, NaN where it is not
+    finite)."""
     for i in prange(u.shape[0]):
         r = crate(rho[i], u[i], ab[i], t, params)
-        out[i] = abs(u[i] / r) if r != 0.0 else math.inf
+        if not math.isfinite(r):
+            out[i] = math.nan
+        else:
+            out[i] = abs(u[i] / r) if r != 0.0 else math.inf
 
 
 @numba.njit(cache=True)
@@ -144,6 +164,33 @@ class SourceTerm:
         if self._params is None:
             raise RuntimeError(f"{self!r}: call setup(units, gamma) first")
 
+    def _raise_failed(self, status, rho, u):
+        """Raise :class:`SourceTermError` for the first particle whose ``status`` (from the
+        particle loop) is negative; otherwise return the largest substep count."""
+        failed = np.flatnonzero(status < 0)
+        if failed.size == 0:
+            return int(status.max()) if status.size else 0
+        i = int(failed[0])
+        at = f"particle {i} (rho={float(rho[i])!r}, u={float(u[i])!r})"
+        if status[i] == _stiff.BAD_RATE:
+            msg = (f"{self.name} rate {_stiff.hook_name(self.rate)!r} raised or returned a "
+                   f"non-finite value at {at}")
+        elif status[i] == RADIATED:
+            msg = (f"cooling radiated all the energy of {at} within the step: set u_floor or "
+                   f"T_floor")
+        else:
+            msg = f"{self!r}: {at} needed more than {self.max_substeps} substeps"
+        more = f" ({failed.size} particles failed)" if failed.size > 1 else ""
+        raise SourceTermError(msg + more)
+
+    def _config(self, **options):
+        """The model, its arguments (with a user rate's fingerprint) and ``options``."""
+        model, kwargs = self._model()
+        if "rate" in kwargs:
+            kwargs.update(rate=_stiff.function_ref(self.rate),
+                          rate_sha256=_stiff.fingerprint(self.rate))
+        return {"model": model, **kwargs, **options}
+
 
 class Cooling(SourceTerm):
     """Isochoric cooling/heating of every particle by a user rate du/dt (code units).
@@ -157,7 +204,9 @@ class Cooling(SourceTerm):
     params : sequence of float
         Passed to ``rate`` as a float64 array.
     u_floor : float
-        Lowest specific energy (code units), >= 0.
+        Lowest specific energy (code units), >= 0; a positive floor is at least 1e-150
+        (``gsph.thermo._stiff.U_MIN``). Without a floor, a particle that would radiate all
+        its energy within a step raises :class:`SourceTermError`.
     T_floor : float, optional
         Lowest temperature (K), converted in :meth:`setup` with u = k_B T / ((gamma-1) mu m_H);
         needs ``mu`` and a physical unit system. The floor is the larger of the two.
@@ -213,49 +262,52 @@ class Cooling(SourceTerm):
     def setup(self, units, gamma):
         """Bind to a unit system (:class:`gsph.UnitSystem`) and adiabatic index."""
         self._bind(units, gamma)
-        self.floor = self.u_floor
+        floor = self.u_floor
         if self.T_floor is not None:
             ul, _, ut = _stiff.cgs_factors(units, "T_floor")
             u_t = K_B * self.T_floor / ((gamma - 1.0) * self.mu * M_H) / (ul / ut) ** 2
-            self.floor = max(self.floor, u_t)
+            floor = max(floor, u_t)
+        self.floor = max(floor, _stiff.U_MIN) if floor > 0.0 else 0.0
 
     # --- per step -----------------------------------------------------------------------
     def apply(self, rho, u, abundances, t, dt):
         """u[i] <- u_i(t + dt) in place for every particle (code units).
 
-        Raises RuntimeError when a particle needs more than ``max_substeps`` substeps.
+        Raises :class:`SourceTermError` (a RuntimeError), leaving u unchanged, naming the
+        first particle where the rate raised or was not finite, where u would fall to 0
+        (below 1e-150) with no floor set, or that needed more than
+        ``max_substeps`` substeps.
         """
         self._ready()
         _check_arrays(rho, u, abundances)
         dt = _positive(dt, "dt", allow_zero=True)
-        tries = np.empty(u.shape[0], dtype=np.int64)
+        out = np.empty_like(u)
+        status = np.empty(u.shape[0], dtype=np.int64)
         _cool(u.shape[0], self._hook, _stiff.no_network(), self._method, rho, u, abundances,
-              float(t), dt, self._params, self.floor, self.rtol, self.max_substeps, tries)
-        if tries.size and tries.min() < 0:
-            bad = int(np.argmin(tries))
-            raise RuntimeError(f"{self!r}: particle {bad} needed more than {self.max_substeps} "
-                               f"substeps (rho={rho[bad]}, u={u[bad]})")
-        self.substeps = int(tries.max()) if tries.size else 0
+              float(t), dt, self._params, self.floor, self.rtol, self.max_substeps, out, status)
+        self.substeps = self._raise_failed(status, rho, u)
+        u[:] = out
 
     def timestep(self, rho, u, abundances, t):
-        """dt_factor min_i |u_i / (du/dt)_i| (code units), inf where nothing cools or heats."""
+        """dt_factor min_i |u_i / (du/dt)_i| (code units), inf where nothing cools or heats;
+        :class:`SourceTermError` where the rate raises or is not finite."""
         self._ready()
         _check_arrays(rho, u, abundances)
         out = np.empty(u.shape[0])
         _cooling_times(u.shape[0], self._hook, rho, u, abundances, float(t), self._params, out)
+        self._raise_failed(np.where(np.isnan(out), _stiff.BAD_RATE, 0), rho, u)
         return self.dt_factor * float(out.min()) if out.size else math.inf
 
     # --- description --------------------------------------------------------------------
     def _model(self):
         """Model name and its own arguments (config and repr)."""
-        return "Cooling", {"rate": _stiff.function_ref(self.rate), "params": list(self.params)}
+        return "Cooling", {"rate": _stiff.hook_name(self.rate), "params": list(self.params)}
 
     def config(self):
         """Plain dict describing this model (for checkpoints); see :func:`cooling_from_config`."""
-        model, kwargs = self._model()
-        return {"model": model, **kwargs, "u_floor": self.u_floor, "T_floor": self.T_floor,
-                "mu": self.mu, "limit_dt": self.limit_dt, "dt_factor": self.dt_factor,
-                "rtol": self.rtol, "max_substeps": self.max_substeps}
+        return self._config(u_floor=self.u_floor, T_floor=self.T_floor, mu=self.mu,
+                            limit_dt=self.limit_dt, dt_factor=self.dt_factor, rtol=self.rtol,
+                            max_substeps=self.max_substeps)
 
     def __repr__(self):
         model, kwargs = self._model()
@@ -385,7 +437,8 @@ _MODELS = {"Cooling": Cooling, "PowerLaw": PowerLaw, "ConstantCoolingTime": Cons
 def cooling_from_config(cfg):
     """The cooling model described by ``cfg`` (from a model's ``config()``).
 
-    A user rate is re-imported from its 'module:qualname'.
+    A user rate is looked up by its 'module:qualname' and checked against its fingerprint
+    (:func:`gsph.thermo._stiff.import_function`): only gsph's modules are ever imported.
 
     Examples
     --------
@@ -398,7 +451,7 @@ def cooling_from_config(cfg):
 def model_from_config(cfg, models, generic, what):
     """Rebuild a source-term model from ``cfg``: ``models`` maps the names in
     ``cfg["model"]`` to classes; the ``generic`` class takes a user rate, stored as
-    "module:qualname" and re-imported here."""
+    "module:qualname" with its fingerprint "rate_sha256" and looked up here."""
     cfg = dict(cfg)
     try:
         cls = models[cfg.pop("model")]
@@ -406,7 +459,8 @@ def model_from_config(cfg, models, generic, what):
         raise ValueError(f"unknown {what} model {cfg.get('model')!r}; choose one of "
                          f"{sorted(models)}") from None
     if cls is generic:
-        cfg["rate"] = _stiff.import_function(cfg["rate"])
+        cfg["rate"] = _stiff.import_function(str(cfg.get("rate")), cfg.pop("rate_sha256", None),
+                                             what)
     return cls(**cfg)
 
 
