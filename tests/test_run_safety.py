@@ -231,3 +231,14 @@ def test_a_contact_of_unequal_masses_names_the_particle_and_what_to_do():
     parts = gsph.Particles(pos=x, mass=mass, u=1.0)
     with pytest.raises(gsph.SimulationError, match=r"largest at particle 50.*equal-mass"):
         gsph.Simulation(gsph.Scene(parts, gsph.Box([0.0], [1.0], walls=True)))
+
+
+def test_run_refuses_a_write_protected_checkpoint_path_before_the_first_step(tmp_path):
+    path = tmp_path / "keep.chk"
+    path.write_bytes(b"results of last week")
+    path.chmod(0o444)
+    sim = gsph.Simulation(gsph.problems.sod(n=20))
+    with pytest.raises(PermissionError, match=r"keep\.chk.*write-protected: give run\(\) a "
+                                              r"writable path"):
+        sim.run(0.1, progress=False, checkpoint_path=path)
+    assert sim.step_count == 0 and path.read_bytes() == b"results of last week"

@@ -724,12 +724,15 @@ class Simulation:
             raise ValueError("checkpoint_steps/checkpoint_wall need a checkpoint_path")
         if every is not None or snapshot_steps is not None:
             _check_snapshot_pattern(snapshot_path)
-        from .io._atomic import check_writable
+        if checkpoint_path is not None:  # where the last good state goes, before any step
+            from .io._atomic import check_writable
 
-        name = self.scene.name
-        for path in ((checkpoint_path,) if checkpoint_path is not None else
-                     (f"{name}-failed.chk", f"{name}-interrupted.chk")):
-            check_writable(path)  # where the last good state will go, before any step
+            try:
+                check_writable(checkpoint_path)
+            except PermissionError:
+                raise PermissionError(f"checkpoint_path {os.fspath(checkpoint_path)!r} is "
+                                      "write-protected: give run() a writable path (or make "
+                                      "the file writable)") from None
         run_length = t_end - self.time
         start = _time.perf_counter()
         last_print = last_chk = start
