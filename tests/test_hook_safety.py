@@ -352,3 +352,14 @@ def test_gsph_rates_are_allowed():
     cfg = Cooling(_power_law_rate, params=(1.0, 0.0, 1.0)).config()
     assert cfg["rate"] == "gsph.thermo.cooling:_power_law_rate"
     assert cooling_from_config(cfg).rate is _power_law_rate
+
+
+@pytest.mark.parametrize("value, match", [
+    (2 * un.Myr, r"tau takes a number in code units, got "
+     r"the Quantity .*to_value\(units\.unit"),
+    ("fast", "tau must be a real number"),
+    (True, "tau must be a real number"),
+])
+def test_a_cooling_time_that_is_not_a_code_unit_number_says_what_to_give(value, match):
+    with pytest.raises(TypeError, match=match):
+        gsph.thermo.ConstantCoolingTime(tau=value)

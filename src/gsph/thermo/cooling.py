@@ -465,6 +465,13 @@ def model_from_config(cfg, models, generic, what):
 
 
 def _finite(value, name):
+    if hasattr(value, "unit") or hasattr(value, "units"):
+        raise TypeError(f"{name} takes a number in code units, got the Quantity {value!r}: "
+                        f"convert it with the run's unit system, e.g. {name}=(2 * u.Myr)"
+                        f".to_value(units.unit('time')) for a time")
+    if isinstance(value, (bool, str)) or not isinstance(value, (int, float, np.integer,
+                                                                  np.floating)):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value}")
