@@ -465,14 +465,17 @@ def model_from_config(cfg, models, generic, what):
 
 
 def _finite(value, name):
+    """``value`` as a finite float; TypeError for a Quantity, a bool or a non-number."""
     if hasattr(value, "unit") or hasattr(value, "units"):
-        raise TypeError(f"{name} takes a number in code units, got the Quantity {value!r}: "
-                        f"convert it with the run's unit system, e.g. {name}=(2 * u.Myr)"
-                        f".to_value(units.unit('time')) for a time")
-    if isinstance(value, (bool, str)) or not isinstance(value, (int, float, np.integer,
-                                                                  np.floating)):
+        raise TypeError(f"{name} takes a plain number (code units; kelvin for temperatures), "
+                        f"got the Quantity {value!r}: convert it, e.g. "
+                        f"{name}=q.to_value(units.unit('time')) for a time q")
+    if isinstance(value, (bool, np.bool_, str, bytes)):
         raise TypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real number, got {value!r}") from None
     if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value}")
     return value
