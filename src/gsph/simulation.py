@@ -265,7 +265,8 @@ class Simulation:
         self.plan = self._build_plan()
         if "boundaries" in self.plan:  # start inside the box; step() keeps it so
             self.box.wrap(self.pos, self.vel)
-            dup = first_duplicate(self.pos[:, :self.dim])
+            # Particles refused equal positions; wrapping can map periodic images onto one
+            dup = first_duplicate(self.pos[:, :self.dim]) if self.box.periodic.any() else None
             if dup is not None:
                 raise ValueError(f"particles {dup[0]} and {dup[1]} are at one point "
                                  f"{self.pos[dup[0], :self.dim].tolist()} once wrapped into "
