@@ -4,15 +4,24 @@ A parallel launch costs tens of microseconds, and far more when another process 
 core (threads wait for each other at every loop); for a few thousand pairs the serial
 loop is faster. Both versions come from the same Python function, and every parallel
 loop writes independent rows in a fixed order, so the two give bitwise identical results.
+
+Pair passes are streamed: the pairs are taken in chunks of PAIR_CHUNK; each chunk's pair
+terms are computed in parallel into a chunk buffer, then added to both particles of each
+pair by one thread in pair order. Every particle thus sums its pair terms in pair order,
+the order of a per-particle gather over rows sorted by pair index, for any thread count,
+and no per-pair array outlives its chunk.
 """
 import types
 
 import numba
 
-__all__ = ["hot_loop", "PARALLEL_MIN_WORK"]
+__all__ = ["hot_loop", "PARALLEL_MIN_WORK", "PAIR_CHUNK"]
 
 #: Loops over fewer items than this run serially.
 PARALLEL_MIN_WORK = 20000
+
+#: Pairs per chunk of a streamed pair pass (a chunk's buffers stay within the L2/L3 cache).
+PAIR_CHUNK = 32768
 
 
 class HotLoop:

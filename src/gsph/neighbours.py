@@ -2,8 +2,8 @@
 
 `find_pairs` finds every unordered pair ``{a, b}`` with
 ``r_ab < max(reach_a, reach_b)`` (minimum image in periodic dimensions),
-each pair exactly once, and returns it both as a flat pair list and as a
-per-particle CSR view.
+each pair exactly once, and returns it as two int32 index arrays (the
+pair vectors are recomputed where they are needed, :func:`pair_vector`).
 
 Strategy
 --------
@@ -41,7 +41,7 @@ import numpy as np
 
 from ._jit import hot_loop
 
-__all__ = ["PairList", "find_pairs"]
+__all__ = ["PairList", "find_pairs", "pair_vector"]
 
 # Cells per largest reach of a level, by dimension (tuning constants).
 _SUBDIV = {1: 2.0, 2: 1.0, 3: 1.25}
@@ -55,57 +55,75 @@ _CHUNK = 256
 
 
 class PairList:
-    """Neighbour pairs and their per-particle CSR view.
+    """Neighbour pairs, stored as two int32 index arrays (8 bytes a pair).
+
+    The pair vectors are not stored: a kernel recomputes them from the positions with
+    :func:`pair_vector` (a few flops, bitwise the value the search accepted), so a pair
+    costs 8 bytes of memory in every phase of a step.
 
     Attributes
     ----------
-    i, j : ndarray of int64, shape (P,)
+    i, j : ndarray of int32, shape (P,)
         Pair members (``i`` is the particle whose search found the pair; it
         carries no other meaning).  Pairs are grouped by ``i``, the groups in
         a deterministic spatial (cell) order.
-    dx : ndarray of float64, shape (P, 3)
-        ``pos[i] - pos[j]`` with the minimum image in periodic dimensions;
-        columns beyond ``dim`` are zero.
-    r : ndarray of float64, shape (P,)
-        ``|dx|``.
-    offsets : ndarray of int64, shape (N + 1,)
-        Row ``a`` of the CSR view is ``offsets[a]:offsets[a + 1]``.
-    pair, other : ndarray of int64, shape (2P,)
-        Pair index and the other particle of each CSR entry; within a row,
-        entries are sorted by pair index.
-    sign : ndarray of float64, shape (2P,)
-        ``+1.0`` if the row particle is ``i`` of the pair, ``-1.0`` if it is
-        ``j``, so ``sign * dx[pair] == pos[row] - pos[other]`` (minimum image).
+    pos : ndarray of float64, shape (N, 3)
+        The positions searched (columns beyond ``dim`` zero).
+    wrap, half : ndarray of float64, shape (3,)
+        Box length in periodic dimensions (0 in open ones) and half of it (inf in open
+        ones): the minimum image of :func:`pair_vector`.
 
     Notes
     -----
-    The CSR arrays (``48 * P`` bytes) are built on first access of any of
-    `offsets`, `pair`, `other` or `sign`, so pair-only callers never pay for
-    them.  The result is the same whenever it is built.
+    ``dx``, ``r`` and the per-particle CSR view (``offsets``, ``pair``, ``other``,
+    ``sign``: ``56 * P`` bytes more) are built on first access, for inspection; the
+    solver's kernels use none of them.
     """
 
-    __slots__ = ("i", "j", "dx", "r", "_n", "_poff", "_order", "_csr")
+    __slots__ = ("i", "j", "pos", "wrap", "half", "_n", "_poff", "_order", "_csr", "_geom")
 
-    def __init__(self, i, j, dx, r, n, poff, order):
-        self.i, self.j, self.dx, self.r = i, j, dx, r
+    def __init__(self, i, j, pos, wrap, half, n, poff, order):
+        self.i, self.j = i, j
+        self.pos, self.wrap, self.half = pos, wrap, half
         self._n, self._poff, self._order = n, poff, order
         self._csr = None
+        self._geom = None
 
     def _csr_arrays(self):
         """The CSR arrays ``(offsets, pair, other, sign)``, built once."""
         if self._csr is None:
-            self._csr = _make_csr(self.i, self.j, self._poff, self._order, self._n)
+            self._csr = _make_csr(self.i.astype(np.int64), self.j.astype(np.int64),
+                                  self._poff, self._order, self._n)
             self._poff = self._order = None
         return self._csr
 
+    def _geometry(self):
+        """``(dx, r)`` of every pair, built once."""
+        if self._geom is None:
+            self._geom = _pair_geometry(self.i, self.j, self.pos, self.wrap, self.half)
+        return self._geom
+
+    @property
+    def dx(self):
+        """ndarray of float64, shape (P, 3): ``pos[i] - pos[j]``, minimum image in periodic
+        dimensions (columns beyond ``dim`` zero)."""
+        return self._geometry()[0]
+
+    @property
+    def r(self):
+        """ndarray of float64, shape (P,): ``|dx|``."""
+        return self._geometry()[1]
+
     @property
     def offsets(self):
-        """ndarray of int64, shape (N + 1,): CSR row offsets."""
+        """ndarray of int64, shape (N + 1,): CSR row offsets (row ``a`` is
+        ``offsets[a]:offsets[a + 1]``)."""
         return self._csr_arrays()[0]
 
     @property
     def pair(self):
-        """ndarray of int64, shape (2P,): pair index of each CSR entry."""
+        """ndarray of int64, shape (2P,): pair index of each CSR entry (sorted within a
+        row)."""
         return self._csr_arrays()[1]
 
     @property
@@ -115,7 +133,8 @@ class PairList:
 
     @property
     def sign(self):
-        """ndarray of float64, shape (2P,): +1 if the row particle is ``i``."""
+        """ndarray of float64, shape (2P,): +1 if the row particle is ``i`` (then
+        ``sign * dx[pair] == pos[row] - pos[other]``), -1 if it is ``j``."""
         return self._csr_arrays()[3]
 
     @property
@@ -124,14 +143,12 @@ class PairList:
         return int(self.i.shape[0])
 
     def neighbour_counts(self):
-        """Return the number of pairs of each particle (``np.diff(offsets)``).
+        """Return the number of pairs of each particle.
 
         Returns
         -------
         ndarray of int64, shape (N,)
         """
-        if self._csr is not None:
-            return np.diff(self._csr[0])
         counts = np.bincount(self.i, minlength=self._n)
         counts += np.bincount(self.j, minlength=self._n)
         return counts.astype(np.int64, copy=False)
@@ -221,6 +238,27 @@ def _image(d, w, h):
     return d - (w if d > h else 0.0) + (w if d < -h else 0.0)
 
 
+@nb.njit(cache=True, inline="always")
+def pair_vector(pos, wrap, half, i, j):
+    """``(dx, dy, dz, r)``: ``pos[i] - pos[j]`` with the minimum image (``wrap``, ``half``
+    of a :class:`PairList`) and its length, bitwise the values the search accepted."""
+    d0 = _image(pos[i, 0] - pos[j, 0], wrap[0], half[0])
+    d1 = _image(pos[i, 1] - pos[j, 1], wrap[1], half[1])
+    d2 = _image(pos[i, 2] - pos[j, 2], wrap[2], half[2])
+    return d0, d1, d2, math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@nb.njit(cache=True)
+def _pair_geometry(pi, pj, pos, wrap, half):
+    """dx (P, 3) and r (P,) of every pair (:func:`pair_vector`)."""
+    npair = pi.shape[0]
+    dx = np.empty((npair, 3))
+    r = np.empty(npair)
+    for k in range(npair):
+        dx[k, 0], dx[k, 1], dx[k, 2], r[k] = pair_vector(pos, wrap, half, pi[k], pj[k])
+    return dx, r
+
+
 # Search modes of a finder in one level (see `_search_one`).
 _OWN = 0      # own level: find the pairs where the finder has the larger reach
 _GATHER = 1   # higher level: find the pairs whose other member reaches the finder
@@ -293,7 +331,7 @@ def _accept_mask(mode, qt, x0, x1, x2, rb, ax, ay, az, ah, w0, w1, w2, h0, h1, h
 
 @nb.njit(cache=True)
 def _fill_run(k, kend, mode, qt, x0, x1, x2, rb, ax, ay, az, ah, ai, w0, w1, w2, h0,
-              h1, h2, okb, sel, oj, odx, orr):
+              h1, h2, okb, sel, oj):
     """Write the accepted candidates from pair slot ``k``; return the new k.
 
     Works in chunks of ``len(okb)``: a vectorised accept mask, a branch-free
@@ -316,17 +354,13 @@ def _fill_run(k, kend, mode, qt, x0, x1, x2, rb, ax, ay, az, ah, ai, w0, w1, w2,
             d1 = _image(x1 - ay[q], w1, h1)
             d2 = _image(x2 - az[q], w2, h2)
             oj[k + e] = ai[q]
-            odx[k + e, 0] = d0
-            odx[k + e, 1] = d1
-            odx[k + e, 2] = d2
-            orr[k + e] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         k += na  # counts past kend too, so a disagreement is detected
     return k
 
 
 @nb.njit(cache=True)
 def _ghost_run(write, k, kend, mode, qt, n_real, x0, x1, x2, rb, ax, ay, az, ah, ai,
-               w0, w1, w2, h0, h1, h2, oj, odx, orr):
+               w0, w1, w2, h0, h1, h2, oj):
     """Count or fill loop for a ghost finder (real candidates only)."""
     for q in range(ax.shape[0]):
         if ai[q] >= n_real:
@@ -338,17 +372,13 @@ def _ghost_run(write, k, kend, mode, qt, n_real, x0, x1, x2, rb, ax, ay, az, ah,
         if _accept(mode, r, ah[q], rb, q, qt):
             if write and k < kend:
                 oj[k] = ai[q]
-                odx[k, 0] = d0
-                odx[k, 1] = d1
-                odx[k, 2] = d2
-                orr[k] = r
             k += 1
     return k
 
 
 @nb.njit(cache=True, inline="always")
 def _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real, sx, sy, sz, sh,
-              sidx, wrap, half, write, k, kend, okb, sel, oj, odx, orr):
+              sidx, wrap, half, write, k, kend, okb, sel, oj):
     """Test sorted candidates ``s0:s1`` against the finder at sorted slot ``t``.
 
     Returns the updated pair counter ``k``; writes pairs if `write`.
@@ -362,10 +392,10 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real, sx, sy, sz, sh,
     h0, h1, h2 = half[0], half[1], half[2]
     if ghost_b:
         return _ghost_run(write, k, kend, mode, qt, n_real, x0, x1, x2, rb, ax, ay, az,
-                          ah, sidx[s0:s1], w0, w1, w2, h0, h1, h2, oj, odx, orr)
+                          ah, sidx[s0:s1], w0, w1, w2, h0, h1, h2, oj)
     if write:
         return _fill_run(k, kend, mode, qt, x0, x1, x2, rb, ax, ay, az, ah,
-                         sidx[s0:s1], w0, w1, w2, h0, h1, h2, okb, sel, oj, odx, orr)
+                         sidx[s0:s1], w0, w1, w2, h0, h1, h2, okb, sel, oj)
     if mode == _GATHER:
         return k + _count_gather(x0, x1, x2, ax, ay, az, ah, w0, w1, w2, h0, h1, h2)
     if mode == _HALF:
@@ -375,8 +405,7 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real, sx, sy, sz, sh,
 
 @nb.njit(cache=True)
 def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, okb, sel, oj,
-                odx, orr):
+                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, okb, sel, oj):
     """All pairs found by the particle in sorted slot ``t``.
 
     Returns the pair counter after the search, starting from `k`; when
@@ -449,7 +478,7 @@ def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half
                     if s0 < s1:
                         k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b,
                                       n_real, sx, sy, sz, sh, sidx, wrap, half, write,
-                                      k, kend, okb, sel, oj, odx, orr)
+                                      k, kend, okb, sel, oj)
                     c0 = 0
                 elif c1 >= nx:
                     s0 = max(start[row], smin)
@@ -457,14 +486,14 @@ def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half
                     if s0 < s1:
                         k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b,
                                       n_real, sx, sy, sz, sh, sidx, wrap, half, write,
-                                      k, kend, okb, sel, oj, odx, orr)
+                                      k, kend, okb, sel, oj)
                     c1 = nx - 1
                 s0 = max(start[row + c0], smin)
                 s1 = start[row + c1 + 1]
                 if s0 < s1:
                     k = _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real,
                                   sx, sy, sz, sh, sidx, wrap, half, write, k, kend,
-                                  okb, sel, oj, odx, orr)
+                                  okb, sel, oj)
     return k
 
 
@@ -478,23 +507,20 @@ def _count_pairs(blocks, bsize, sp, sidx, slev, n_real, start, lo, wrap, half, p
     """
     n = sp.shape[1]
     db = np.empty(0, np.int64)
-    di = np.empty(0, np.int64)
-    dx = np.empty((0, 3))
-    dr = np.empty(0)
+    di = np.empty(0, np.int32)
     counts = np.empty(n, np.int64)
     for q in nb.prange(blocks.shape[0]):
         t0 = blocks[q] * bsize
         for t in range(t0, min(t0 + bsize, n)):
             counts[t] = _search_one(t, False, 0, 0, sp, sidx, slev, n_real, start, lo,
                                     wrap, half, per, ncell, inv, csz, cell_base, rmax,
-                                    halfsp, slack, db, di, di, dx, dr)
+                                    halfsp, slack, db, db, di)
     return counts
 
 
 @hot_loop
 def _fill_pairs(blocks, bsize, poff, sp, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, oi, oj, odx,
-                orr):
+                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, oi, oj):
     """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``.
 
     Returns the number of slots whose fill disagreed with the count pass
@@ -509,7 +535,7 @@ def _fill_pairs(blocks, bsize, poff, sp, sidx, slev, n_real, start, lo, wrap, ha
         for t in range(t0, min(t0 + bsize, n)):
             k = _search_one(t, True, poff[t], poff[t + 1], sp, sidx, slev, n_real,
                             start, lo, wrap, half, per, ncell, inv, csz, cell_base,
-                            rmax, halfsp, slack, okb, sel, oj, odx, orr)
+                            rmax, halfsp, slack, okb, sel, oj)
             if k != poff[t + 1]:
                 bad[q] += 1
             b = sidx[t]
@@ -642,6 +668,9 @@ def _validate(pos, reach, dim, lo, hi, periodic, n_real):
     n = pos.shape[0]
     if n == 0:
         raise ValueError("pos holds zero particles")
+    if n > np.iinfo(np.int32).max:
+        raise ValueError(f"pos holds {n} particles; pairs index them as int32 (at most "
+                         f"{np.iinfo(np.int32).max})")
     try:
         pos = np.ascontiguousarray(pos, dtype=np.float64)
         reach = np.ascontiguousarray(reach, dtype=np.float64)
@@ -798,9 +827,8 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     Notes
     -----
     The output is bitwise deterministic and independent of the number of
-    Numba threads.  Memory: the pair list holds ``48 * P`` bytes, the CSR
-    view (built on first access) another ``48 * P``; scratch is ``O(N)``
-    (up to ``64 * N`` bytes while the CSR view is built).  The
+    Numba threads.  Memory: the pair list holds ``8 * P`` bytes (and a copy of
+    the positions); scratch is ``O(N)``.  The
     grid has ``O(N)`` cells; the search is fast as long as a cell row does
     not hold far more particles than their neighbour counts (a tiny dense
     clump in a huge, otherwise empty open box would degrade it).
@@ -840,17 +868,15 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     blocks = _scattered_blocks((n + bsize - 1) // bsize)
     work = 8 * n  # a rough count of candidate pairs: picks the serial or parallel loop
     counts = _count_pairs(work, blocks, bsize, sp, order, slev, n_real, *grid)
-    poff, oi, oj, odx, orr = _pair_arrays(counts)
-    bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj, odx,
-                      orr)
+    poff, oi, oj = _pair_arrays(counts)
+    bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj)
     if bad:
         raise RuntimeError("neighbour search: fill pass disagrees with count pass")
-    return PairList(oi, oj, odx, orr, n, poff, order)
+    return PairList(oi, oj, p3, wrap, half, n, poff, order)
 
 
 @hot_loop
-def _sweep_1d(xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, odx, orr,
-              counts):
+def _sweep_1d(xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, counts):
     """1D pair search on positions sorted by x (`xs`, reaches `rs`, particle `sidx`).
 
     Slot ``t`` keeps the pairs within its reach that it owns: the larger reach, ties
@@ -886,10 +912,6 @@ def _sweep_1d(xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, odx, 
                     if write:
                         oi[k] = a
                         oj[k] = b
-                        odx[k, 0] = -direction * d
-                        odx[k, 1] = 0.0
-                        odx[k, 2] = 0.0
-                        orr[k] = d
                     k += 1
         counts[t] = k - (poff[t] if write else 0)
 
@@ -904,23 +926,25 @@ def _find_pairs_1d(pos, reach, lo, hi, periodic, n_real):
     length = float(hi[0] - lo[0]) if periodic else 0.0
     work = 8 * n
     counts = np.empty(n, np.int64)
-    none_i, none_x = np.empty(0, np.int64), np.empty((0, 3))
-    _sweep_1d(work, xs, rs, order, n_real, length, periodic, False, none_i, none_i, none_i,
-              none_x, np.empty(0), counts)
-    poff, oi, oj, odx, orr = _pair_arrays(counts)
-    _sweep_1d(work, xs, rs, order, n_real, length, periodic, True, poff, oi, oj, odx, orr,
-              counts)
-    return PairList(oi, oj, odx, orr, n, poff, order)
+    none = np.empty(0, np.int32)
+    _sweep_1d(work, xs, rs, order, n_real, length, periodic, False, np.empty(0, np.int64),
+              none, none, counts)
+    poff, oi, oj = _pair_arrays(counts)
+    _sweep_1d(work, xs, rs, order, n_real, length, periodic, True, poff, oi, oj, counts)
+    p3 = np.zeros((n, 3))
+    p3[:, 0] = x
+    wrap = np.array([length, 0.0, 0.0])
+    half = np.array([0.5 * length if periodic else np.inf, np.inf, np.inf])
+    return PairList(oi, oj, p3, wrap, half, n, poff, order)
 
 
 def _pair_arrays(counts):
-    """Pair offsets from per-slot counts, and the empty pair arrays (i, j, dx, r) they
-    size. Large outputs are allocated by NumPy (which requests huge pages)."""
+    """Pair offsets from per-slot counts, and the empty pair arrays (i, j: int32 particle
+    indices) they size. Large outputs are allocated by NumPy (which requests huge pages)."""
     poff = np.zeros(len(counts) + 1, np.int64)
     np.cumsum(counts, out=poff[1:])
     npair = int(poff[-1])
-    return (poff, np.empty(npair, np.int64), np.empty(npair, np.int64), np.empty((npair, 3)),
-            np.empty(npair))
+    return poff, np.empty(npair, np.int32), np.empty(npair, np.int32)
 
 
 def _make_csr(oi, oj, poff, order, n):

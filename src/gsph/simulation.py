@@ -457,7 +457,6 @@ class Simulation:
         else:
             pairs = self._find_pairs(f.pos, np.concatenate([reach, reach[parent]]), n)
             rho, rho_star = self._density_sums(pairs, f.mass, f.h, n, np.empty(0))
-        work = 2 * pairs.n_pairs
         f.rho[:n] = rho
         f.p[:n] = (self.gamma - 1.0) * rho * self.u
         f.c[:n] = np.sqrt(self.gamma * f.p[:n] / rho)
@@ -466,8 +465,8 @@ class Simulation:
         if not gradients:
             return f
         f.v_sig = np.empty(n)
-        gradients_and_signal_speed(work, n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
-                                   pairs.dx, pairs.r, f.mass, f.h, f.rho, f.p, f.c, f.vel,
+        gradients_and_signal_speed(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
+                                   pairs.half, n, f.mass, f.h, f.rho, f.p, f.c, f.vel,
                                    self.dim, self._norm, q_max, rule.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
         if rule.needs_gradients:
@@ -484,8 +483,8 @@ class Simulation:
     def _density_sums(self, pairs, mass, h, n_real, omega):
         """rho and rho* of the real particles over ``pairs`` (and Omega into ``omega``)."""
         rule = self._h_rule
-        return density_sums(2 * pairs.n_pairs, n_real, pairs.offsets, pairs.pair,
-                            pairs.other, pairs.r, mass, h, rule.c_smooth, self.dim,
+        return density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
+                            n_real, mass, h, rule.c_smooth, self.dim,
                             self._norm, self._snorm, rule.kernel.q_max, omega)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).

@@ -23,7 +23,8 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import hot_loop
+from .._jit import PAIR_CHUNK, hot_loop
+from ..neighbours import pair_vector
 
 __all__ = ["softening_accelerations", "OMEGA_MIN"]
 
@@ -34,34 +35,42 @@ OMEGA_MIN = 0.25
 
 
 @hot_loop
-def _pair_sum(n_rows, offsets, pair, other, sign, dx, r, mass, coef, inv_w2, q_max, acc):
-    """acc_i = -sum_k m_k [zeta_i grad W(c h_i) + zeta_k grad W(c h_k)], one row per i,
-    with grad_i W(w) = coef / zeta * (exp(-r^2 / w^2) - exp(-q_max^2)) (x_i - x_k),
-    coef = -2 zeta c_s w^-(d+2) and inv_w2 = 1 / w^2 per particle (w = c h)."""
+def _pair_sum(pi, pj, pos, wrap, half, n_rows, mass, coef, inv_w2, q_max, acc):
+    """acc_i = -sum_k m_k [zeta_i grad W(c h_i) + zeta_k grad W(c h_k)] of the first
+    ``n_rows`` particles, streamed over the pairs (:mod:`gsph._jit`), with grad_i W(w) =
+    coef / zeta * (exp(-r^2 / w^2) - exp(-q_max^2)) (x_i - x_k), coef = -2 zeta c_s
+    w^-(d+2) and inv_w2 = 1 / w^2 per particle (w = c h)."""
     q2 = q_max * q_max
     e_cut = math.exp(-q2)
-    for i in prange(n_rows):
-        ci = coef[i]
-        wi = inv_w2[i]
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            j = other[k]
-            pk = pair[k]
-            rr = r[pk] * r[pk]
+    for a in prange(n_rows):
+        for x in range(3):
+            acc[a, x] = 0.0
+    npair = pi.shape[0]
+    buf = np.empty((min(PAIR_CHUNK, npair), 4))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            i = pi[k]
+            j = pj[k]
+            b = buf[k - c0]
+            b[0], b[1], b[2], r = pair_vector(pos, wrap, half, i, j)
+            rr = r * r
             g = 0.0
-            if rr * wi < q2:
-                g += ci * (math.exp(-rr * wi) - e_cut)
+            if rr * inv_w2[i] < q2:
+                g += coef[i] * (math.exp(-rr * inv_w2[i]) - e_cut)
             if rr * inv_w2[j] < q2:
                 g += coef[j] * (math.exp(-rr * inv_w2[j]) - e_cut)
-            s = -mass[j] * g * sign[k]
-            ax += s * dx[pk, 0]
-            ay += s * dx[pk, 1]
-            az += s * dx[pk, 2]
-        acc[i, 0] = ax
-        acc[i, 1] = ay
-        acc[i, 2] = az
+            b[3] = g
+        for k in range(c0, c1):
+            b = buf[k - c0]
+            for side in range(2):
+                a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
+                if a >= n_rows:
+                    continue
+                s = -mass[o] * b[3] * (1.0 if side == 0 else -1.0)
+                acc[a, 0] += s * b[0]
+                acc[a, 1] += s * b[1]
+                acc[a, 2] += s * b[2]
 
 
 def softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, c_smooth, dim, norm,
@@ -92,7 +101,6 @@ def softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, c_smooth, 
     zeta = -h / (dim * rho_star * np.maximum(omega, OMEGA_MIN)) * dphi_dh
     w = c_smooth * h
     acc = np.empty((n, 3))
-    _pair_sum(2 * pairs.n_pairs, n, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
-              pairs.dx, pairs.r, mass, -2.0 * zeta * norm * w ** (-dim - 2.0), 1.0 / w ** 2,
-              float(q_max), acc)
+    _pair_sum(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half, n, mass,
+              -2.0 * zeta * norm * w ** (-dim - 2.0), 1.0 / w ** 2, float(q_max), acc)
     return acc

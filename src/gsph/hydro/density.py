@@ -1,8 +1,8 @@
 """Summation density, smoothing length from density, gradients and signal speeds.
 
-All kernels gather over the CSR rows of a :class:`gsph.neighbours.PairList` (one row per
-particle, its pairs in a fixed order), so each particle's sum is computed by one thread in
-a fixed order and the result does not depend on the number of threads.
+All kernels stream over the pairs of a :class:`gsph.neighbours.PairList` in chunks (see
+:mod:`gsph._jit`): each particle sums its pair terms in pair order, so the result does not
+depend on the number of threads.
 
 References: Inutsuka (2002, JCP 179, 238) §4 (h from a smoothed density) and eq. (13)
 (Gaussian kernel); Kitajima, Inutsuka & Seno (2025, arXiv:2510.18251) for iterating h at
@@ -13,19 +13,22 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import hot_loop
+from .._jit import PAIR_CHUNK, hot_loop
 from ..kernels import gaussian_wd, smooth_cut_wd
+from ..neighbours import pair_vector
 
 __all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
 
 
 @hot_loop
-def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, snorm, q_max,
+def density_sums(pi, pj, pos, wrap, half, n_rows, mass, h, c_smooth, dim, norm, snorm, q_max,
                  omega):
     """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
     density rho*_i = sum_j m_j W_s(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
-    included, in one pass over the neighbours. W is the truncated Gaussian (normalisation
-    ``norm``), W_s the Gaussian with a smooth cut-off (:func:`gsph.kernels.smooth_cut_wd`,
+    included, in one streamed pass over the pairs ``pi, pj`` of a
+    :class:`gsph.neighbours.PairList` (``pos, wrap, half``: its positions and images) for
+    the first ``n_rows`` particles. W is the truncated Gaussian (normalisation ``norm``),
+    W_s the Gaussian with a smooth cut-off (:func:`gsph.kernels.smooth_cut_wd`,
     normalisation ``snorm``), so that h is a continuous function of the positions.
 
     Where ``omega`` has ``n_rows`` entries (an empty array skips it) it is filled with
@@ -38,28 +41,51 @@ def density_sums(n_rows, offsets, pair, other, r, mass, h, c_smooth, dim, norm, 
     with_omega = omega.shape[0] > 0
     q2 = q_max * q_max
     e_cut = math.exp(-q2)
-    for i in prange(n_rows):
-        hi = h[i]
-        hs = c_smooth * hi
-        hinvd = hi ** (-dim)
-        hsinvd = hs ** (-dim)
-        s = mass[i] * norm * hinvd
-        t = mass[i] * smooth_cut_wd(0.0, hs, hsinvd, snorm, q2)
-        o = t
-        for k in range(offsets[i], offsets[i + 1]):
-            rp = r[pair[k]]
-            r2 = rp * rp
-            mj = mass[other[k]]
-            s += mj * gaussian_wd(r2, hi, hinvd, norm, q2)
-            ws = mj * smooth_cut_wd(r2, hs, hsinvd, snorm, q2)
-            t += ws
-            if with_omega and ws != 0.0:
-                qq = r2 / (hs * hs)
-                o += ws - mj * snorm * hsinvd * 2.0 * qq * (math.exp(-qq) - e_cut) / dim
-        rho[i] = s
-        rho_star[i] = t
+    n_all = h.shape[0]
+    hinvd = np.empty(n_all)
+    hs = np.empty(n_all)
+    hsinvd = np.empty(n_all)
+    for a in prange(n_all):
+        hinvd[a] = h[a] ** (-dim)
+        hs[a] = c_smooth * h[a]
+        hsinvd[a] = hs[a] ** (-dim)
+    for a in prange(n_rows):
+        rho[a] = mass[a] * norm * hinvd[a]
+        rho_star[a] = mass[a] * smooth_cut_wd(0.0, hs[a], hsinvd[a], snorm, q2)
         if with_omega:
-            omega[i] = 1.0 - o / t
+            omega[a] = rho_star[a]
+    npair = pi.shape[0]
+    buf = np.empty((min(PAIR_CHUNK, npair), 6))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            i = pi[k]
+            j = pj[k]
+            rp = pair_vector(pos, wrap, half, i, j)[3]
+            r2 = rp * rp
+            b = buf[k - c0]
+            for side in range(2):
+                a, o = (i, j) if side == 0 else (j, i)
+                mo = mass[o]
+                b[3 * side] = mo * gaussian_wd(r2, h[a], hinvd[a], norm, q2)
+                ws = mo * smooth_cut_wd(r2, hs[a], hsinvd[a], snorm, q2)
+                b[3 * side + 1] = ws
+                if with_omega and ws != 0.0:
+                    qq = r2 / (hs[a] * hs[a])
+                    b[3 * side + 2] = ws - mo * snorm * hsinvd[a] * 2.0 * qq * (
+                        math.exp(-qq) - e_cut) / dim
+        for k in range(c0, c1):
+            b = buf[k - c0]
+            for side in range(2):
+                a = pi[k] if side == 0 else pj[k]
+                if a < n_rows:
+                    rho[a] += b[3 * side]
+                    rho_star[a] += b[3 * side + 1]
+                    if with_omega and b[3 * side + 1] != 0.0:
+                        omega[a] += b[3 * side + 2]
+    if with_omega:
+        for a in prange(n_rows):
+            omega[a] = 1.0 - omega[a] / rho_star[a]
     return rho, rho_star
 
 
@@ -69,10 +95,10 @@ def smoothing_length(mass, rho_star, dim, eta):
 
 
 @hot_loop
-def gradients_and_signal_speed(n_rows, offsets, pair, other, sign, dx, r, mass, h, rho, p, c,
-                               vel, dim, norm, q_max, with_gradients,
-                               grad_rho, grad_p, grad_v, v_sig):
-    """Gradients of rho, P and v and the pairwise signal speed of each particle.
+def gradients_and_signal_speed(pi, pj, pos, wrap, half, n_rows, mass, h, rho, p, c, vel, dim,
+                               norm, q_max, with_gradients, grad_rho, grad_p, grad_v, v_sig):
+    """Gradients of rho, P and v and the pairwise signal speed of the first ``n_rows``
+    particles, in one streamed pass over the pairs (as :func:`density_sums`).
 
     Gradients use the difference form grad f_i = sum_j (m_j/rho_j)(f_j - f_i) grad_i W(h_i)
     with grad_i W = -2 (x_i - x_j)/h_i^2 W (I02 eq. 13); ``grad_v[i, a, b]`` = d v_b / d x_a.
@@ -83,50 +109,62 @@ def gradients_and_signal_speed(n_rows, offsets, pair, other, sign, dx, r, mass, 
     of colliding cold flows, where c alone would allow an unbounded step.
     """
     q2 = q_max * q_max
-    for i in prange(n_rows):
-        hi = h[i]
-        hinvd = hi ** (-dim)
-        fac = -2.0 / (hi * hi)
-        vs = c[i]
+    n_all = h.shape[0]
+    hinvd = np.empty(n_all)
+    for a in prange(n_all):
+        hinvd[a] = h[a] ** (-dim)
+    for a in prange(n_rows):
+        v_sig[a] = c[a]
         if with_gradients:
-            for a in range(3):
-                grad_rho[i, a] = 0.0
-                grad_p[i, a] = 0.0
-                for b in range(3):
-                    grad_v[i, a, b] = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            j = other[k]
-            pk = pair[k]
-            s = sign[k]
-            x0 = s * dx[pk, 0]
-            x1 = s * dx[pk, 1]
-            x2 = s * dx[pk, 2]
-            rr = r[pk]
+            for x in range(3):
+                grad_rho[a, x] = 0.0
+                grad_p[a, x] = 0.0
+                for y in range(3):
+                    grad_v[a, x, y] = 0.0
+    npair = pi.shape[0]
+    buf = np.empty((min(PAIR_CHUNK, npair), 7))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            i = pi[k]
+            j = pj[k]
+            b = buf[k - c0]
+            b[0], b[1], b[2], rr = pair_vector(pos, wrap, half, i, j)
+            b[3] = -math.inf
             if rr > 0.0:
-                w_ij = ((vel[i, 0] - vel[j, 0]) * x0 + (vel[i, 1] - vel[j, 1]) * x1
-                        + (vel[i, 2] - vel[j, 2]) * x2) / rr
-                cand = 0.5 * (c[i] + c[j]) - 1.5 * min(0.0, w_ij)
-                if cand > vs:
-                    vs = cand
+                w_ij = ((vel[i, 0] - vel[j, 0]) * b[0] + (vel[i, 1] - vel[j, 1]) * b[1]
+                        + (vel[i, 2] - vel[j, 2]) * b[2]) / rr
+                b[3] = 0.5 * (c[i] + c[j]) - 1.5 * min(0.0, w_ij)
             if with_gradients:
-                wk = gaussian_wd(rr * rr, hi, hinvd, norm, q2)
-                if wk == 0.0:
+                for side in range(2):
+                    a, o = (i, j) if side == 0 else (j, i)
+                    wk = gaussian_wd(rr * rr, h[a], hinvd[a], norm, q2)
+                    b[4 + side] = mass[o] / rho[o] * (-2.0 / (h[a] * h[a])) * wk
+        for k in range(c0, c1):
+            b = buf[k - c0]
+            for side in range(2):
+                a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
+                if a >= n_rows:
                     continue
-                f = mass[j] / rho[j] * fac * wk
-                gx = f * x0
-                gy = f * x1
-                gz = f * x2
-                d = rho[j] - rho[i]
-                grad_rho[i, 0] += d * gx
-                grad_rho[i, 1] += d * gy
-                grad_rho[i, 2] += d * gz
-                d = p[j] - p[i]
-                grad_p[i, 0] += d * gx
-                grad_p[i, 1] += d * gy
-                grad_p[i, 2] += d * gz
-                for b in range(3):
-                    d = vel[j, b] - vel[i, b]
-                    grad_v[i, 0, b] += d * gx
-                    grad_v[i, 1, b] += d * gy
-                    grad_v[i, 2, b] += d * gz
-        v_sig[i] = vs
+                if b[3] > v_sig[a]:
+                    v_sig[a] = b[3]
+                f = b[4 + side]
+                if not with_gradients or f == 0.0:
+                    continue
+                s = 1.0 if side == 0 else -1.0
+                gx = f * (s * b[0])
+                gy = f * (s * b[1])
+                gz = f * (s * b[2])
+                d = rho[o] - rho[a]
+                grad_rho[a, 0] += d * gx
+                grad_rho[a, 1] += d * gy
+                grad_rho[a, 2] += d * gz
+                d = p[o] - p[a]
+                grad_p[a, 0] += d * gx
+                grad_p[a, 1] += d * gy
+                grad_p[a, 2] += d * gz
+                for y in range(3):
+                    d = vel[o, y] - vel[a, y]
+                    grad_v[a, 0, y] += d * gx
+                    grad_v[a, 1, y] += d * gy
+                    grad_v[a, 2, y] += d * gz

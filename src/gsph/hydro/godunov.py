@@ -11,9 +11,9 @@ and the equations of motion and energy are
     dv_i/dt = -sum_j m_j P*_ij G_ij,     du_i/dt = -sum_j m_j P*_ij (v*_ij - v*_i) . G_ij,
 
 integrated with the time-centred velocity v*_i = v_i + dv_i/2 so that total energy is
-conserved to round-off (I02 eq. CoE).  Each pair's Riemann problem is solved once (one
-thread per pair, into pair arrays), then gathered per particle in a fixed order, so the
-result is bitwise independent of the number of threads.
+conserved to round-off (I02 eq. CoE).  Each pair's Riemann problem is solved once, in
+parallel over a chunk of pairs, and its terms are added to both particles in pair order
+(:mod:`gsph._jit`), so the result is bitwise independent of the number of threads.
 
 V2_ij(h) is the 1D-projected kernel-weighted mean of 1/rho^2 (I02 eqs. 51-64): constant
 ("none"), linear or cubic Hermite interpolation of V = 1/rho along the pair axis.
@@ -25,7 +25,8 @@ import numba
 import numpy as np
 from numba import prange
 
-from .._jit import hot_loop
+from .._jit import PAIR_CHUNK, hot_loop
+from ..neighbours import pair_vector
 from .riemann import solve, solver_code
 from .scheme import Scheme, check_choice, check_number
 
@@ -108,27 +109,50 @@ def _v2_moments(a, b, c, d, h2):
 
 
 @numba.njit(cache=True, inline="always")
-def half_step_axis(dx, k, rr, vel_drift, i, j, hdt):
-    """Unit vector of pair k's axis at the half step, x_i - x_j + (v_i - v_j) dt/2 (``hdt`` =
-    dt/2, ``vel_drift`` the velocities the update drifts with): pair forces along it are
+def half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt):
+    """Unit vector of the pair axis at the half step, x_i - x_j + (v_i - v_j) dt/2 (``d0,
+    d1, d2``: x_i - x_j, ``rr`` its length, ``hdt`` = dt/2, ``vel_drift`` the velocities
+    the update drifts with): pair forces along it are
     central about the positions x + v dt/2 at which the time-centred update applies its
     kick, so they conserve the total angular momentum to round-off. A pair that would
     meet or pass within half a step (not met in a stable run) keeps its axis at the step's
     start."""
-    ax = dx[k, 0] + hdt * (vel_drift[i, 0] - vel_drift[j, 0])
-    ay = dx[k, 1] + hdt * (vel_drift[i, 1] - vel_drift[j, 1])
-    az = dx[k, 2] + hdt * (vel_drift[i, 2] - vel_drift[j, 2])
+    ax = d0 + hdt * (vel_drift[i, 0] - vel_drift[j, 0])
+    ay = d1 + hdt * (vel_drift[i, 1] - vel_drift[j, 1])
+    az = d2 + hdt * (vel_drift[i, 2] - vel_drift[j, 2])
     ra = math.sqrt(ax * ax + ay * ay + az * az)
-    if ax * dx[k, 0] + ay * dx[k, 1] + az * dx[k, 2] > 0.5 * ra * rr:
+    if ax * d0 + ay * d1 + az * d2 > 0.5 * ra * rr:
         return ax / ra, ay / ra, az / ra
-    return dx[k, 0] / rr, dx[k, 1] / rr, dx[k, 2] / rr
+    return d0 / rr, d1 / rr, d2 / rr
+
+
+@numba.njit(cache=True, inline="always")
+def scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g, w, acc, work):
+    """Add the terms of pairs ``c0:c1`` (rows ``0:c1 - c0`` of the chunk buffers ``g``
+    (3 columns) and ``w``) to both particles, in pair order: acc_i -= m_j g, work_i += m_j
+    w, acc_j += m_i g, work_j -= m_i w (I02 eqs. 67-68), for particles below ``n_rows``."""
+    for k in range(c0, c1):
+        q = k - c0
+        for side in range(2):
+            a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
+            if a >= n_rows:
+                continue
+            f = (1.0 if side == 0 else -1.0) * mass[o]
+            acc[a, 0] -= f * g[q, 0]
+            acc[a, 1] -= f * g[q, 1]
+            acc[a, 2] -= f * g[q, 2]
+            work[a] += f * w[q]
 
 
 @hot_loop
-def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, gamma,
-                order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                vel_drift, g_out, w_out):
-    """For every pair: V2_ij, the Riemann states, (P*, v*); writes P* G_ij and P* v* e.G_ij.
+def pair_fluxes(pi, pj, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
+                gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
+                vel_drift, n_rows, mass, acc, work):
+    """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
+    67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
+    wrap, half``: the positions and images of their :class:`gsph.neighbours.PairList`).
+    For every pair: V2_ij, the Riemann states, (P*, v*), then P* G_ij and P* v* e.G_ij
+    added to both particles (:func:`scatter_pair_terms`).
 
     G_ij has the magnitude of I02 eq. 67 at the positions of the step's start and the
     direction of the pair axis at the half step (:func:`half_step_axis`; ``vel_drift``:
@@ -149,194 +173,187 @@ def pair_fluxes(pi, pj, dx, r, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, 
     """
     q2 = q_max * q_max
     hdt = 0.5 * dt
-    for k in prange(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        rr = r[k]
-        # --- pair vector G_ij = -gi (x_i - x_j) (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
-        r2 = rr * rr
-        hi2 = h[i] * h[i]
-        hj2 = h[j] * h[j]
-        gi = 0.0
-        if r2 < q2 * 2.0 * hi2:
-            gi = norm * (2.0 * hi2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hi2) / hi2
-        gj = 0.0
-        if r2 < q2 * 2.0 * hj2:
-            gj = norm * (2.0 * hj2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hj2) / hj2
-        if gi == 0.0 and gj == 0.0:
-            g_out[k, 0] = 0.0
-            g_out[k, 1] = 0.0
-            g_out[k, 2] = 0.0
-            w_out[k] = 0.0
-            continue
-        ex = dx[k, 0] / rr
-        ey = dx[k, 1] / rr
-        ez = dx[k, 2] / rr
-        vi = 1.0 / rho[i]
-        vj = 1.0 / rho[j]
-        hm2 = 0.5 * (hi2 + hj2)
-        # --- interpolation of V = 1/rho along s (origin at the pair midpoint, i at +r/2)
-        if interp == 0:
-            v2i = 0.5 * (vi * vi + vj * vj)
-            v2j = v2i
-            sstar = 0.0
-        else:
-            ca = 0.0
-            cb = 0.0
-            cc = (vi - vj) / rr
-            cd = 0.5 * (vi + vj)
-            if interp == 2:
-                dvi = -(ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]) * vi * vi
-                dvj = -(ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]) * vj * vj
-                if not (dvi * dvj < 0.0 and _above_noise(
-                        dvi, dvj, (vi + vj) / rr + _norm1(grad_rho, i) * vi * vi
-                        + _norm1(grad_rho, j) * vj * vj)):
-                    ca = -2.0 * (vi - vj) / (rr * rr * rr) + (dvi + dvj) / (rr * rr)
-                    cb = (dvi - dvj) / (2.0 * rr)
-                    cc = 1.5 * (vi - vj) / rr - 0.25 * (dvi + dvj)
-                    cd = 0.5 * (vi + vj) - 0.125 * (dvi - dvj) * rr
-            v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
-            v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
-            if ca != 0.0:
-                # The Gaussian weight samples the cubic well beyond the pair segment (its
-                # width h/2 exceeds r/2 for close pairs), where an S-shaped cubic (end
-                # slopes far below the secant) grows as s^3. A weighted mean of V^2 must
-                # lie between the end values squared: where it does not, use linear.
-                lo2 = min(vi, vj) ** 2
-                hi2v = max(vi, vj) ** 2
-                if not (lo2 <= v2i <= hi2v and lo2 <= v2j <= hi2v):
-                    ca = 0.0
-                    cb = 0.0
-                    cc = (vi - vj) / rr
-                    cd = 0.5 * (vi + vj)
-                    v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
-                    v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
-            v2m, sv2m = _v2_moments(ca, cb, cc, cd, hm2)
-            sstar = sv2m / v2m
-            half = 0.5 * rr
-            if sstar > half:
-                sstar = half
-            elif sstar < -half:
-                sstar = -half
-        # --- Riemann states: R from i, L from j
-        uR = vel[i, 0] * ex + vel[i, 1] * ey + vel[i, 2] * ez
-        uL = vel[j, 0] * ex + vel[j, 1] * ey + vel[j, 2] * ez
-        rhoR = rho[i]
-        pR = p[i]
-        rhoL = rho[j]
-        pL = p[j]
-        if order == 2 and c_shock * (uL - uR) <= min(c[i], c[j]):
-            dri = ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]
-            drj = ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]
-            dpi = ex * grad_p[i, 0] + ey * grad_p[i, 1] + ez * grad_p[i, 2]
-            dpj = ex * grad_p[j, 0] + ey * grad_p[j, 1] + ez * grad_p[j, 2]
+    for a in prange(n_rows):
+        for x in range(3):
+            acc[a, x] = 0.0
+        work[a] = 0.0
+    npair = pi.shape[0]
+    g_out = np.empty((min(PAIR_CHUNK, npair), 3))
+    w_out = np.empty(min(PAIR_CHUNK, npair))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            q = k - c0
+            g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
+                pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v,
+                dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, dim,
+                norm, q2, vel_drift)
+        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g_out, w_out, acc, work)
+
+
+@numba.njit(cache=True, inline="always")
+def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, hdt,
+               gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q2,
+               vel_drift):
+    """P* G_ij (3 components) and P* v* e.G_ij of pair (i, j): the body of
+    :func:`pair_fluxes`."""
+    # --- pair vector G_ij = -gi (x_i - x_j) (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
+    d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
+    r2 = rr * rr
+    hi2 = h[i] * h[i]
+    hj2 = h[j] * h[j]
+    gi = 0.0
+    if r2 < q2 * 2.0 * hi2:
+        gi = norm * (2.0 * hi2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hi2) / hi2
+    gj = 0.0
+    if r2 < q2 * 2.0 * hj2:
+        gj = norm * (2.0 * hj2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hj2) / hj2
+    if gi == 0.0 and gj == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    ex = d0 / rr
+    ey = d1 / rr
+    ez = d2 / rr
+    vi = 1.0 / rho[i]
+    vj = 1.0 / rho[j]
+    hm2 = 0.5 * (hi2 + hj2)
+    # --- interpolation of V = 1/rho along s (origin at the pair midpoint, i at +r/2)
+    if interp == 0:
+        v2i = 0.5 * (vi * vi + vj * vj)
+        v2j = v2i
+        sstar = 0.0
+    else:
+        ca = 0.0
+        cb = 0.0
+        cc = (vi - vj) / rr
+        cd = 0.5 * (vi + vj)
+        if interp == 2:
+            dvi = -(ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]) * vi * vi
+            dvj = -(ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]) * vj * vj
+            if not (dvi * dvj < 0.0 and _above_noise(
+                    dvi, dvj, (vi + vj) / rr + _norm1(grad_rho, i) * vi * vi
+                    + _norm1(grad_rho, j) * vj * vj)):
+                ca = -2.0 * (vi - vj) / (rr * rr * rr) + (dvi + dvj) / (rr * rr)
+                cb = (dvi - dvj) / (2.0 * rr)
+                cc = 1.5 * (vi - vj) / rr - 0.25 * (dvi + dvj)
+                cd = 0.5 * (vi + vj) - 0.125 * (dvi - dvj) * rr
+        v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
+        v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
+        if ca != 0.0:
+            # The Gaussian weight samples the cubic well beyond the pair segment (its
+            # width h/2 exceeds r/2 for close pairs), where an S-shaped cubic (end
+            # slopes far below the secant) grows as s^3. A weighted mean of V^2 must
+            # lie between the end values squared: where it does not, use linear.
+            lo2 = min(vi, vj) ** 2
+            hi2v = max(vi, vj) ** 2
+            if not (lo2 <= v2i <= hi2v and lo2 <= v2j <= hi2v):
+                ca = 0.0
+                cb = 0.0
+                cc = (vi - vj) / rr
+                cd = 0.5 * (vi + vj)
+                v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
+                v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
+        v2m, sv2m = _v2_moments(ca, cb, cc, cd, hm2)
+        sstar = sv2m / v2m
+        half = 0.5 * rr
+        if sstar > half:
+            sstar = half
+        elif sstar < -half:
+            sstar = -half
+    # --- Riemann states: R from i, L from j
+    uR = vel[i, 0] * ex + vel[i, 1] * ey + vel[i, 2] * ez
+    uL = vel[j, 0] * ex + vel[j, 1] * ey + vel[j, 2] * ez
+    rhoR = rho[i]
+    pR = p[i]
+    rhoL = rho[j]
+    pL = p[j]
+    if order == 2 and c_shock * (uL - uR) <= min(c[i], c[j]):
+        dri = ex * grad_rho[i, 0] + ey * grad_rho[i, 1] + ez * grad_rho[i, 2]
+        drj = ex * grad_rho[j, 0] + ey * grad_rho[j, 1] + ez * grad_rho[j, 2]
+        dpi = ex * grad_p[i, 0] + ey * grad_p[i, 1] + ez * grad_p[i, 2]
+        dpj = ex * grad_p[j, 0] + ey * grad_p[j, 1] + ez * grad_p[j, 2]
+        dui = 0.0
+        duj = 0.0
+        e0 = (ex, ey, ez)
+        for a in range(3):
+            for b in range(3):
+                dui += e0[a] * e0[b] * grad_v[i, a, b]
+                duj += e0[a] * e0[b] * grad_v[j, a, b]
+        if limiter <= 1 and dui * duj < 0.0 and _above_noise(
+                dui, duj, _velocity_scale(vel, grad_v, i, j, rr)):
             dui = 0.0
             duj = 0.0
-            e0 = (ex, ey, ez)
-            for a in range(3):
-                for b in range(3):
-                    dui += e0[a] * e0[b] * grad_v[i, a, b]
-                    duj += e0[a] * e0[b] * grad_v[j, a, b]
-            if limiter <= 1 and dui * duj < 0.0 and _above_noise(
-                    dui, duj, _velocity_scale(vel, grad_v, i, j, rr)):
-                dui = 0.0
-                duj = 0.0
-            if limiter == 1:
-                if dri * drj < 0.0 and _above_noise(dri, drj, (rhoR + rhoL) / rr
-                                                    + _norm1(grad_rho, i) + _norm1(grad_rho, j)):
-                    dri = 0.0
-                    drj = 0.0
-                if dpi * dpj < 0.0 and _above_noise(dpi, dpj, (pR + pL) / rr
-                                                    + _norm1(grad_p, i) + _norm1(grad_p, j)):
-                    dpi = 0.0
-                    dpj = 0.0
-            elif limiter == 2:
-                dri = _mc_slope(dri, rhoR - rhoL, rr)
-                drj = _mc_slope(drj, rhoR - rhoL, rr)
-                dpi = _mc_slope(dpi, pR - pL, rr)
-                dpj = _mc_slope(dpj, pR - pL, rr)
-                dui = _mc_slope(dui, uR - uL, rr)
-                duj = _mc_slope(duj, uR - uL, rr)
-            half = 0.5 * rr
-            if predictor == 0:
-                offR = min(sstar + 0.5 * c[i] * dt, half) - half
-                offL = max(sstar - 0.5 * c[j] * dt, -half) + half
-            else:
-                offR = sstar - half
-                offL = sstar + half
-            drR = dri * offR
-            dpR = dpi * offR
-            duR = dui * offR
-            drL = drj * offL
-            dpL = dpj * offL
-            duL = duj * offL
-            if limiter == 1:
-                # no new extremum and no crossing at the interface: each side moves at
-                # most half-way to the other particle's value. Bounding by the whole jump
-                # would let the two states swap, which turns a separating pair (a cold
-                # flow leaving a wall) into a colliding one of the same speed.
-                drR = _bounded(drR, 0.5 * (rhoL - rhoR))
-                dpR = _bounded(dpR, 0.5 * (pL - pR))
-                duR = _bounded(duR, 0.5 * (uL - uR))
-                drL = _bounded(drL, 0.5 * (rhoR - rhoL))
-                dpL = _bounded(dpL, 0.5 * (pR - pL))
-                duL = _bounded(duL, 0.5 * (uR - uL))
-            if predictor == 1:
-                # the half-step change, after the limiter (which bounds the spatial part)
-                divi = grad_v[i, 0, 0] + grad_v[i, 1, 1] + grad_v[i, 2, 2]
-                divj = grad_v[j, 0, 0] + grad_v[j, 1, 1] + grad_v[j, 2, 2]
-                drR -= hdt * rhoR * divi
-                dpR -= hdt * gamma * pR * divi
-                duR -= hdt * dpi / rhoR
-                drL -= hdt * rhoL * divj
-                dpL -= hdt * gamma * pL * divj
-                duL -= hdt * dpj / rhoL
-            rR = rhoR + drR
-            qR = pR + dpR
-            rL = rhoL + drL
-            qL = pL + dpL
-            if rR > 0.0 and qR > 0.0 and rL > 0.0 and qL > 0.0:
-                rhoR = rR
-                pR = qR
-                rhoL = rL
-                pL = qL
-                uR = uR + duR
-                uL = uL + duL
-        pstar, vstar = solve(solver, rhoL, pL, uL, rhoR, pR, uR, gamma)
-        f = -pstar * (v2i * gi + v2j * gj) * rr
-        ux, uy, uz = half_step_axis(dx, k, rr, vel_drift, i, j, hdt)
-        g_out[k, 0] = f * ux
-        g_out[k, 1] = f * uy
-        g_out[k, 2] = f * uz
-        # work with the contact velocity v* e + (mean velocity across e) along the force
-        # axis: Galilean invariant where that axis is tilted from e (in 1D it is v* f)
-        e_u = ex * ux + ey * uy + ez * uz
-        m_u = 0.5 * ((vel[i, 0] + vel[j, 0]) * ux + (vel[i, 1] + vel[j, 1]) * uy
-                     + (vel[i, 2] + vel[j, 2]) * uz)
-        m_e = 0.5 * ((vel[i, 0] + vel[j, 0]) * ex + (vel[i, 1] + vel[j, 1]) * ey
-                     + (vel[i, 2] + vel[j, 2]) * ez)
-        w_out[k] = (vstar * e_u + m_u - m_e * e_u) * f
-
-
-@hot_loop
-def gather_pair_terms(n_rows, offsets, pair, other, sign, mass, g, w, acc, work):
-    """acc_i = -sum_j m_j P* G_ij and work_i = sum_j m_j P* v*_ij . G_ij (I02 eq. 67-68)."""
-    for i in prange(n_rows):
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        aw = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            q = pair[k]
-            f = sign[k] * mass[other[k]]
-            ax -= f * g[q, 0]
-            ay -= f * g[q, 1]
-            az -= f * g[q, 2]
-            aw += f * w[q]
-        acc[i, 0] = ax
-        acc[i, 1] = ay
-        acc[i, 2] = az
-        work[i] = aw
+        if limiter == 1:
+            if dri * drj < 0.0 and _above_noise(dri, drj, (rhoR + rhoL) / rr
+                                                + _norm1(grad_rho, i) + _norm1(grad_rho, j)):
+                dri = 0.0
+                drj = 0.0
+            if dpi * dpj < 0.0 and _above_noise(dpi, dpj, (pR + pL) / rr
+                                                + _norm1(grad_p, i) + _norm1(grad_p, j)):
+                dpi = 0.0
+                dpj = 0.0
+        elif limiter == 2:
+            dri = _mc_slope(dri, rhoR - rhoL, rr)
+            drj = _mc_slope(drj, rhoR - rhoL, rr)
+            dpi = _mc_slope(dpi, pR - pL, rr)
+            dpj = _mc_slope(dpj, pR - pL, rr)
+            dui = _mc_slope(dui, uR - uL, rr)
+            duj = _mc_slope(duj, uR - uL, rr)
+        half = 0.5 * rr
+        if predictor == 0:
+            offR = min(sstar + 0.5 * c[i] * dt, half) - half
+            offL = max(sstar - 0.5 * c[j] * dt, -half) + half
+        else:
+            offR = sstar - half
+            offL = sstar + half
+        drR = dri * offR
+        dpR = dpi * offR
+        duR = dui * offR
+        drL = drj * offL
+        dpL = dpj * offL
+        duL = duj * offL
+        if limiter == 1:
+            # no new extremum and no crossing at the interface: each side moves at
+            # most half-way to the other particle's value. Bounding by the whole jump
+            # would let the two states swap, which turns a separating pair (a cold
+            # flow leaving a wall) into a colliding one of the same speed.
+            drR = _bounded(drR, 0.5 * (rhoL - rhoR))
+            dpR = _bounded(dpR, 0.5 * (pL - pR))
+            duR = _bounded(duR, 0.5 * (uL - uR))
+            drL = _bounded(drL, 0.5 * (rhoR - rhoL))
+            dpL = _bounded(dpL, 0.5 * (pR - pL))
+            duL = _bounded(duL, 0.5 * (uR - uL))
+        if predictor == 1:
+            # the half-step change, after the limiter (which bounds the spatial part)
+            divi = grad_v[i, 0, 0] + grad_v[i, 1, 1] + grad_v[i, 2, 2]
+            divj = grad_v[j, 0, 0] + grad_v[j, 1, 1] + grad_v[j, 2, 2]
+            drR -= hdt * rhoR * divi
+            dpR -= hdt * gamma * pR * divi
+            duR -= hdt * dpi / rhoR
+            drL -= hdt * rhoL * divj
+            dpL -= hdt * gamma * pL * divj
+            duL -= hdt * dpj / rhoL
+        rR = rhoR + drR
+        qR = pR + dpR
+        rL = rhoL + drL
+        qL = pL + dpL
+        if rR > 0.0 and qR > 0.0 and rL > 0.0 and qL > 0.0:
+            rhoR = rR
+            pR = qR
+            rhoL = rL
+            pL = qL
+            uR = uR + duR
+            uL = uL + duL
+    pstar, vstar = solve(solver, rhoL, pL, uL, rhoR, pR, uR, gamma)
+    f = -pstar * (v2i * gi + v2j * gj) * rr
+    ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
+    # work with the contact velocity v* e + (mean velocity across e) along the force
+    # axis: Galilean invariant where that axis is tilted from e (in 1D it is v* f)
+    e_u = ex * ux + ey * uy + ez * uz
+    m_u = 0.5 * ((vel[i, 0] + vel[j, 0]) * ux + (vel[i, 1] + vel[j, 1]) * uy
+                 + (vel[i, 2] + vel[j, 2]) * uz)
+    m_e = 0.5 * ((vel[i, 0] + vel[j, 0]) * ex + (vel[i, 1] + vel[j, 1]) * ey
+                 + (vel[i, 2] + vel[j, 2]) * ez)
+    return f * ux, f * uy, f * uz, (vstar * e_u + m_u - m_e * e_u) * f
 
 
 @hot_loop
@@ -433,7 +450,7 @@ class Godunov(Scheme):
                     c_smooth=self.c_smooth, kernel=self.kernel.name, q_max=self.kernel.q_max)
 
     def accelerations(self, pairs, state, dt, n_rows, vel_drift=None):
-        """Pair loop and gather: (acc, work) for the first ``n_rows`` particles.
+        """Streamed pair pass: (acc, work) for the first ``n_rows`` particles.
 
         ``vel_drift``: the velocities (every row of ``state``) the update will drift with
         before this kick (default ``state.vel``; a gravity run passes its half-kicked ones).
@@ -442,18 +459,14 @@ class Godunov(Scheme):
         if vel_drift.shape != state.vel.shape:
             raise ValueError(f"vel_drift must have the shape {state.vel.shape} of the state's "
                              f"velocities (ghosts included), got {vel_drift.shape}")
-        npair = pairs.i.shape[0]
-        g = np.empty((npair, 3))
-        w = np.empty(npair)
-        pair_fluxes(npair, pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, state.c,
-                    state.vel, state.h, state.grad_rho, state.grad_p, state.grad_v, dt,
-                    state.gamma, self.order, INTERPOLATIONS[self.interpolation], self.solver,
-                    LIMITERS[self.limiter], PREDICTORS[self.predictor], self.c_shock, state.dim,
-                    state.norm, self.kernel.q_max, vel_drift, g, w)
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
-        gather_pair_terms(2 * npair, n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
-                          state.mass, g, w, acc, work)
+        pair_fluxes(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
+                    state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
+                    state.grad_p, state.grad_v, dt, state.gamma, self.order,
+                    INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
+                    PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
+                    self.kernel.q_max, vel_drift, n_rows, state.mass, acc, work)
         return acc, work
 
     def __repr__(self):

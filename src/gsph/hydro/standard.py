@@ -21,11 +21,13 @@ and integrator are the ones Godunov SPH uses, so the comparison isolates the for
 """
 import math
 
+import numba
 import numpy as np
 from numba import prange
 
-from .._jit import hot_loop
-from .godunov import gather_pair_terms, half_step_axis
+from .._jit import PAIR_CHUNK, hot_loop
+from ..neighbours import pair_vector
+from .godunov import half_step_axis, scatter_pair_terms
 from .scheme import Scheme, check_choice, check_number
 
 __all__ = ["StandardSPH", "sph_pair_forces", "sph_pair_work"]
@@ -33,69 +35,100 @@ __all__ = ["StandardSPH", "sph_pair_forces", "sph_pair_work"]
 SWITCHES = (None, "balsara")
 
 
-@hot_loop
-def sph_pair_forces(pi, pj, dx, r, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
-                    vel_drift, hdt, g_out, coef_out):
-    """For every pair: g_ij = (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij (so that
-    dv_i/dt = -sum_j m_j g_ij); keeps (|grad W| / r, Pi_ij) for :func:`sph_pair_work`.
+@numba.njit(cache=True, inline="always")
+def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta, dim, norm, q2):
+    """(gw, Pi_ij) of pair (i, j): grad_i W_ij = -(x_i - x_j) gw (the kernel average of
+    Monaghan 1992 eq. 3.3) and the viscosity of Monaghan (1997) eq. 4.7."""
+    r2 = rr * rr
+    # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
+    gw = 0.0
+    hi2 = h[i] * h[i]
+    if r2 < q2 * hi2:
+        gw += norm * h[i] ** (-dim) * math.exp(-r2 / hi2) / hi2
+    hj2 = h[j] * h[j]
+    if r2 < q2 * hj2:
+        gw += norm * h[j] ** (-dim) * math.exp(-r2 / hj2) / hj2
+    w_ij = ((vel[i, 0] - vel[j, 0]) * d0 + (vel[i, 1] - vel[j, 1]) * d1
+            + (vel[i, 2] - vel[j, 2]) * d2) / rr
+    visc = 0.0
+    if w_ij < 0.0:
+        v_sig = c[i] + c[j] - beta * w_ij
+        visc = -0.5 * (alpha[i] + alpha[j]) * v_sig * w_ij / (rho[i] + rho[j])
+    return gw, visc
 
-    ``pi, pj, dx, r``: the pairs of a :class:`gsph.neighbours.PairList` (dx = x_i - x_j);
+
+@hot_loop
+def sph_pair_forces(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim, norm,
+                    q_max, vel_drift, hdt, n_rows, mass, acc):
+    """acc_i = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij (Monaghan 1992
+    eq. 3.3 with Pi of Monaghan 1997 eq. 4.7) of the first ``n_rows`` particles, streamed
+    over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList` (``pos, wrap, half``:
+    its positions and images).
+
     ``rho, p, c, vel, h``: per-particle density, pressure, sound speed, velocity (N, 3)
     and smoothing length, real particles then ghosts, code units; ``alpha`` per particle
     (Balsara-limited, or the constant), ``beta`` of v_sig; ``dim``, ``norm``, ``q_max``:
-    the kernel's dimension, normalisation and truncation. Writes ``g_out`` (P, 3) and
-    ``coef_out`` (P, 2). Monaghan (1992) eq. 3.3 with Pi of Monaghan (1997) eq. 4.7. The
-    force has the direction of the pair axis at the half step
-    (:func:`gsph.hydro.godunov.half_step_axis`, ``hdt`` = dt/2), which conserves the
-    angular momentum."""
+    the kernel's dimension, normalisation and truncation. The force has the direction of
+    the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`, ``hdt`` =
+    dt/2), which conserves the angular momentum."""
     q2 = q_max * q_max
-    for k in prange(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        rr = r[k]
-        r2 = rr * rr
-        # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
-        gw = 0.0
-        hi2 = h[i] * h[i]
-        if r2 < q2 * hi2:
-            gw += norm * h[i] ** (-dim) * math.exp(-r2 / hi2) / hi2
-        hj2 = h[j] * h[j]
-        if r2 < q2 * hj2:
-            gw += norm * h[j] ** (-dim) * math.exp(-r2 / hj2) / hj2
-        w_ij = ((vel[i, 0] - vel[j, 0]) * dx[k, 0] + (vel[i, 1] - vel[j, 1]) * dx[k, 1]
-                + (vel[i, 2] - vel[j, 2]) * dx[k, 2]) / rr
-        visc = 0.0
-        if w_ij < 0.0:
-            v_sig = c[i] + c[j] - beta * w_ij
-            visc = -0.5 * (alpha[i] + alpha[j]) * v_sig * w_ij / (rho[i] + rho[j])
-        f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
-        ux, uy, uz = half_step_axis(dx, k, rr, vel_drift, i, j, hdt)
-        g_out[k, 0] = f * rr * ux
-        g_out[k, 1] = f * rr * uy
-        g_out[k, 2] = f * rr * uz
-        coef_out[k, 0] = gw
-        coef_out[k, 1] = visc
+    for a in prange(n_rows):
+        for x in range(3):
+            acc[a, x] = 0.0
+    npair = pi.shape[0]
+    g = np.empty((min(PAIR_CHUNK, npair), 3))
+    zero = np.zeros(min(PAIR_CHUNK, npair))
+    work = np.zeros(n_rows)
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            i = pi[k]
+            j = pj[k]
+            d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
+            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta,
+                                          dim, norm, q2)
+            f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
+            ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
+            q = k - c0
+            g[q, 0] = f * rr * ux
+            g[q, 1] = f * rr * uy
+            g[q, 2] = f * rr * uz
+        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g, zero, acc, work)
 
 
 @hot_loop
-def sph_pair_work(pi, pj, dx, r, rho, p, vstar, coef, vel_drift, hdt, w_out):
-    """Pair work w_ij = (A_i v*_j + A_j v*_i) . grad_i W_ij, A = P/rho^2 + Pi_ij/2, with the
-    time-centred velocities ``vstar`` (N, 3), ``coef`` from :func:`sph_pair_forces` and
-    grad_i W_ij along the same half-step axis;
-    writes ``w_out`` (P,), code units (specific power x mass^-1). With the update's
-    du = -dt W - v*.dv it gives the standard energy equation (Monaghan 1992, eq. 3.5)
-    and conserves total energy to round-off."""
-    for k in prange(pi.shape[0]):
-        i = pi[k]
-        j = pj[k]
-        half_visc = 0.5 * coef[k, 1]
-        ai = p[i] / (rho[i] * rho[i]) + half_visc
-        aj = p[j] / (rho[j] * rho[j]) + half_visc
-        rr = r[k]
-        ux, uy, uz = half_step_axis(dx, k, rr, vel_drift, i, j, hdt)
-        s = ((ai * vstar[j, 0] + aj * vstar[i, 0]) * ux + (ai * vstar[j, 1] + aj * vstar[i, 1]) * uy
-             + (ai * vstar[j, 2] + aj * vstar[i, 2]) * uz)
-        w_out[k] = -coef[k, 0] * rr * s
+def sph_pair_work(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
+                  vstar, vel_drift, hdt, n_rows, mass, work):
+    """work_i = sum_j m_j w_ij of the first ``n_rows`` particles, streamed over the pairs
+    as :func:`sph_pair_forces`, with the pair work w_ij = (A_i v*_j + A_j v*_i) . grad_i
+    W_ij, A = P/rho^2 + Pi_ij/2, the time-centred velocities ``vstar`` (N, 3) and grad_i
+    W_ij along the same half-step axis (code units: specific power x mass^-1). With the
+    update's du = -dt W - v*.dv it gives the standard energy equation (Monaghan 1992, eq.
+    3.5) and conserves total energy to round-off."""
+    q2 = q_max * q_max
+    for a in prange(n_rows):
+        work[a] = 0.0
+    npair = pi.shape[0]
+    zero = np.zeros((min(PAIR_CHUNK, npair), 3))
+    w = np.empty(min(PAIR_CHUNK, npair))
+    acc = np.zeros((n_rows, 3))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for k in prange(c0, c1):
+            i = pi[k]
+            j = pj[k]
+            d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
+            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta,
+                                          dim, norm, q2)
+            half_visc = 0.5 * visc
+            ai = p[i] / (rho[i] * rho[i]) + half_visc
+            aj = p[j] / (rho[j] * rho[j]) + half_visc
+            ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
+            s = ((ai * vstar[j, 0] + aj * vstar[i, 0]) * ux
+                 + (ai * vstar[j, 1] + aj * vstar[i, 1]) * uy
+                 + (ai * vstar[j, 2] + aj * vstar[i, 2]) * uz)
+            w[k - c0] = -gw * rr * s
+        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, zero, w, acc, work)
 
 
 class StandardSPH(Scheme):
@@ -157,30 +190,21 @@ class StandardSPH(Scheme):
         return self.alpha * div / (div + curl + 1e-4 * state.c / state.h)
 
     def accelerations(self, pairs, state, dt, n_rows, vel_drift=None):
-        """Pair loops and gathers: (acc, work) for the first ``n_rows`` particles; the work
+        """Two streamed pair passes: (acc, work) for the first ``n_rows`` particles; the work
         uses v* = v + acc dt/2 (mirrored onto the ghosts). ``vel_drift`` as in
         :meth:`gsph.hydro.Godunov.accelerations`."""
         vel_drift = state.vel if vel_drift is None else vel_drift
-        npair = pairs.i.shape[0]
-        g = np.empty((npair, 3))
-        coef = np.empty((npair, 2))
-        sph_pair_forces(npair, pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p,
-                        state.c, state.vel, state.h, self.viscosity_coefficients(state),
-                        self.beta, state.dim, state.norm, self.kernel.q_max, vel_drift,
-                        0.5 * dt, g, coef)
+        alpha = self.viscosity_coefficients(state)
+        geometry = (pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half)
+        common = (state.rho, state.p, state.c, state.vel, state.h, alpha, self.beta,
+                  state.dim, state.norm, self.kernel.q_max)
         acc = np.empty((n_rows, 3))
-        work = np.empty(n_rows)
-        zero = np.zeros(npair)
-        gather_pair_terms(2 * npair, n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
-                          state.mass, g, zero, acc, work)
+        sph_pair_forces(*geometry, *common, vel_drift, 0.5 * dt, n_rows, state.mass, acc)
         vstar = state.vel.copy()
         vstar[:n_rows] += 0.5 * dt * acc
         vstar[n_rows:] = vstar[state.parent] * state.flip
-        w = np.empty(npair)
-        sph_pair_work(npair, pairs.i, pairs.j, pairs.dx, pairs.r, state.rho, state.p, vstar, coef,
-                      vel_drift, 0.5 * dt, w)
-        gather_pair_terms(2 * npair, n_rows, pairs.offsets, pairs.pair, pairs.other, pairs.sign,
-                          state.mass, g, w, acc, work)
+        work = np.empty(n_rows)
+        sph_pair_work(*geometry, *common, vstar, vel_drift, 0.5 * dt, n_rows, state.mass, work)
         return acc, work
 
     def __repr__(self):
