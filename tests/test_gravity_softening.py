@@ -28,8 +28,8 @@ def _self_consistent_h(pos, mass, h):
     """The fixed point h = eta (m / rho*(x, c h))^(1/3) of the smoothing-length rule."""
     for _ in range(200):
         p = _pairs(pos, h)
-        _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, len(mass), mass, h,
-                                   SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
+        _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
+                                   mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
                                    np.empty(0))
         h_new = smoothing_length(mass, rho_star, 3, SCHEME.eta)
         if np.max(np.abs(h_new / h - 1.0)) < 1e-13:
@@ -48,8 +48,8 @@ def _correction(pos, mass, h, G=1.0):
     acc, _, dphi_dh = Direct().compute(pos, mass, h, G=G, dphi_dh=True)
     p = _pairs(pos, h)
     omega = np.empty(len(mass))
-    _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, len(mass), mass, h,
-                               SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max, omega)
+    _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
+                               mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max, omega)
     return acc, softening_accelerations(p, mass, h, rho_star, omega, dphi_dh,
                                         SCHEME.c_smooth, 3, SNORM, SCHEME.kernel.q_max)
 
@@ -111,7 +111,7 @@ k = gsph.kernels.Gaussian()
 pairs = find_pairs(pos, k.q_max * math.sqrt(2.0) * h, 3)
 omega = np.empty(n)
 rho, rho_star = density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
-                             pairs.half, n, mass, h, math.sqrt(2.0), 3, k.norm(3),
+                             pairs.half, pairs.owner, n, mass, h, math.sqrt(2.0), 3, k.norm(3),
                              k.smooth_norm(3), k.q_max, omega)
 corr = softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, math.sqrt(2.0), 3,
                                k.smooth_norm(3), k.q_max)

@@ -48,12 +48,16 @@ def test_unknown_scheme_names():
         make_scheme("gsph3")
 
 
-def test_box_too_small_for_the_kernel():
+def test_box_smaller_than_the_kernel_uses_periodic_images():
+    """Six particles in a periodic box (reach 3 sqrt2 h = 0.71 box lengths): the density
+    sums over the images (a Gaussian of width h = spacing sums to 1 on the lattice, to
+    2 exp(-pi^2) = 1e-4) and the uniform state stays at rest."""
     x = (np.arange(6) + 0.5) / 6
     parts = gsph.Particles(pos=x, mass=1 / 6, u=1.0)
-    scene = gsph.Scene(parts, gsph.Box([0.0], [1.0], periodic=True))
-    with pytest.raises(ValueError, match="too small"):
-        gsph.Simulation(scene)
+    sim = gsph.Simulation(gsph.Scene(parts, gsph.Box([0.0], [1.0], periodic=True)))
+    np.testing.assert_allclose(sim.snapshot()["rho"].values, 1.0, rtol=2e-4)
+    sim.run(t_end=0.1, progress=False)
+    assert np.max(np.abs(sim.vel)) < 1e-12
 
 
 def test_bad_run_time():

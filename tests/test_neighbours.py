@@ -308,8 +308,6 @@ def test_validation_errors():
             per)
     out[6, 2] = -1e-12
     _raises(r"particle 6 lies outside", out, reach, 3, BOX_LO, BOX_HI, per)
-    _raises(r"box too small for the smoothing length", pos, np.full(10, 0.5), 3, BOX_LO,
-            BOX_HI, per)
     _raises(r"shape \(N, 3\)", pos[:, :2], reach, 2)
     _raises(r"shape \(N, 3\)", pos[0], reach[:1], 3)
     _raises(r"reach must have shape", pos, reach[:5], 3)

@@ -48,7 +48,7 @@ def pair_force(interp, rho, grad_rho, h, dx, p=1.0, dim=3):
     acc = np.empty((2, 3))
     work = np.empty(2)
     pair_fluxes(1, np.array([0], np.int32), np.array([1], np.int32), pos, np.zeros(3),
-                np.full(3, np.inf), rho, p_arr, c, zero3.copy(), np.asarray(h, float),
+                np.full(3, np.inf), np.arange(2, dtype=np.int32), rho, p_arr, c, zero3.copy(), np.asarray(h, float),
                 np.asarray(grad_rho, float), zero3.copy(), np.zeros((2, 3, 3)), 0.0, 5 / 3, 1,
                 INTERPOLATIONS[interp], EXACT, 1, 0, 3.0, dim, norm, kern.q_max, zero3.copy(),
                 2, np.ones(2), acc, work)

@@ -70,8 +70,15 @@ class PairList:
     pos : ndarray of float64, shape (N, 3)
         The positions searched (columns beyond ``dim`` zero).
     wrap, half : ndarray of float64, shape (3,)
-        Box length in periodic dimensions (0 in open ones) and half of it (inf in open
-        ones): the minimum image of :func:`pair_vector`.
+        Box length in periodic dimensions searched by minimum image (0 in the others)
+        and half of it (inf in the others): the minimum image of :func:`pair_vector`.
+    image_of, shift : ndarray of int64, shapes (M,) and (M, 3)
+        Periodic images, in a box too small for the minimum image: particle ``N + k``
+        (``N`` the number of particles searched) is ``image_of[k]`` moved by ``shift[k]``
+        box lengths. Empty when no image is needed.
+    owner : ndarray of int32, shape (N + M,)
+        The particle a pair term of each particle goes to: itself for the real particles,
+        the real particle of a periodic image, -1 (none) for ghosts and their images.
 
     Notes
     -----
@@ -80,12 +87,15 @@ class PairList:
     solver's kernels use none of them.
     """
 
-    __slots__ = ("i", "j", "pos", "wrap", "half", "_n", "_poff", "_order", "_csr", "_geom")
+    __slots__ = ("i", "j", "pos", "wrap", "half", "owner", "image_of", "shift", "_n", "_poff",
+                 "_order", "_csr", "_geom")
 
-    def __init__(self, i, j, pos, wrap, half, n, poff, order):
+    def __init__(self, i, j, pos, wrap, half, owner, poff, order,
+                 image_of=np.empty(0, np.int64), shift=np.empty((0, 3), np.int64)):
         self.i, self.j = i, j
         self.pos, self.wrap, self.half = pos, wrap, half
-        self._n, self._poff, self._order = n, poff, order
+        self.owner, self.image_of, self.shift = owner, image_of, shift
+        self._n, self._poff, self._order = len(pos), poff, order
         self._csr = None
         self._geom = None
 
@@ -154,7 +164,8 @@ class PairList:
         return counts.astype(np.int64, copy=False)
 
     def __repr__(self):
-        return f"PairList(n_particles={self._n}, n_pairs={self.n_pairs})"
+        images = f", n_images={len(self.image_of)}" if len(self.image_of) else ""
+        return f"PairList(n_particles={self._n}{images}, n_pairs={self.n_pairs})"
 
 
 # --------------------------------------------------------------------------
@@ -724,13 +735,6 @@ def _validate(pos, reach, dim, lo, hi, periodic, n_real):
                 raise ValueError(f"particle {a} lies outside the periodic box in "
                                  f"dimension {d}: pos={x[a]!r} not in [{lo[d]!r}, "
                                  f"{hi[d]!r}); wrap positions first")
-            half = 0.5 * (hi[d] - lo[d])
-            bad = reach >= half
-            if bad.any():
-                a = _first_bad(bad)
-                raise ValueError(f"periodic box too small for the smoothing length: "
-                                 f"reach[{a}] = {reach[a]!r} >= half the box length "
-                                 f"{half!r} in dimension {d}")
     if n_real is None:
         n_real = n
     elif (isinstance(n_real, (bool, np.bool_))
@@ -815,14 +819,17 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     -------
     PairList
         Each unordered pair ``{a, b}``, ``a != b``, with
-        ``r_ab < max(reach_a, reach_b)`` exactly once.
+        ``r_ab < max(reach_a, reach_b)`` exactly once.  Where the largest reach
+        is at least half a periodic box length, that dimension is searched
+        with as many periodic images as the reach needs (``PairList.image_of``,
+        ``shift``): then every interaction of a particle with another one's
+        image, or with its own, is one pair of a particle and an image, once.
 
     Raises
     ------
     ValueError
-        On bad shapes, non-finite values, non-positive reach, particles
-        outside a periodic box, or ``reach >= (hi - lo) / 2`` in a periodic
-        dimension.
+        On bad shapes, non-finite values, non-positive reach, or particles
+        outside a periodic box.
 
     Notes
     -----
@@ -835,6 +842,78 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     """
     pos, reach, dim, lo, hi, per, n_real = _validate(pos, reach, dim, lo, hi,
                                                      periodic, n_real)
+    n = pos.shape[0]
+    rmax = float(reach.max())
+    small = tuple(per[d] and rmax >= 0.5 * (hi[d] - lo[d]) for d in range(3))
+    if not any(small):
+        return _search(pos, reach, dim, lo, hi, per, n_real)
+    img, image_of, shift = _periodic_images(pos, rmax, lo, hi, small)
+    search_per = tuple(p and not s for p, s in zip(per, small))
+    pl = _search(np.concatenate([pos, img]), np.concatenate([reach, reach[image_of]]), dim,
+                 lo, hi, search_per, n_real)
+    keep = _unique_image_pairs(pl.i, pl.j, n, n_real, image_of, shift)
+    owner = pl.owner
+    real_image = image_of < n_real
+    owner[n:][real_image] = image_of[real_image]
+    return PairList(pl.i[keep], pl.j[keep], pl.pos, pl.wrap, pl.half, owner, None, None,
+                    image_of, shift)
+
+
+def _periodic_images(pos, rmax, lo, hi, small):
+    """Images of ``pos`` within ``rmax`` of the box in the periodic dimensions ``small``
+    (too small for the minimum image): positions, the particle each copies, and its
+    shift in box lengths, ordered by shift, then particle."""
+    dims = [d for d in range(3) if small[d]]
+    length = np.zeros(3)
+    for d in dims:
+        length[d] = hi[d] - lo[d]
+    reach = rmax * (1.0 + 1e-9)
+    ranges = [range(-math.ceil(reach / length[d]), math.ceil(reach / length[d]) + 1)
+              if small[d] else range(1) for d in range(3)]
+    out, src, shifts = [], [], []
+    for s in np.array(np.meshgrid(*ranges, indexing="ij")).reshape(3, -1).T:
+        if not s.any():
+            continue
+        p = pos + s * length
+        inside = np.ones(len(pos), bool)
+        for d in dims:
+            inside &= (p[:, d] >= lo[d] - reach) & (p[:, d] < hi[d] + reach)
+        idx = np.flatnonzero(inside)
+        out.append(p[idx])
+        src.append(idx)
+        shifts.append(np.broadcast_to(s, (len(idx), 3)))
+    return (np.concatenate(out), np.concatenate(src).astype(np.int64),
+            np.concatenate(shifts).astype(np.int64))
+
+
+@nb.njit(cache=True)
+def _unique_image_pairs(pi, pj, n, n_real, image_of, shift):
+    """Mask of the pairs to keep: a real particle ``a`` and the image of real ``b`` by
+    ``s`` are the pair ``b`` and the image of ``a`` by ``-s``; the one with ``a < b`` (for
+    ``a == b``, the first non-zero component of ``s`` positive) is kept."""
+    keep = np.ones(pi.shape[0], np.bool_)
+    for k in range(pi.shape[0]):
+        a = pi[k]
+        g = pj[k]
+        if a >= n:
+            a, g = g, a
+        if g < n:
+            continue
+        b = image_of[g - n]
+        if b >= n_real:
+            continue
+        if a == b:
+            s = shift[g - n]
+            first = s[0] if s[0] != 0 else (s[1] if s[1] != 0 else s[2])
+            keep[k] = first > 0
+        else:
+            keep[k] = a < b
+    return keep
+
+
+def _search(pos, reach, dim, lo, hi, per, n_real):
+    """The search of :func:`find_pairs` on validated arguments, minimum image in the
+    periodic dimensions ``per``."""
     if dim == 1:
         return _find_pairs_1d(pos, reach, lo, hi, bool(per[0]), n_real)
     n = pos.shape[0]
@@ -872,7 +951,14 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj)
     if bad:
         raise RuntimeError("neighbour search: fill pass disagrees with count pass")
-    return PairList(oi, oj, p3, wrap, half, n, poff, order)
+    return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), poff, order)
+
+
+def _owners(n, n_real):
+    """Owner of each searched particle's pair terms: itself if real, none (-1) if a ghost."""
+    owner = np.arange(n, dtype=np.int32)
+    owner[n_real:] = -1
+    return owner
 
 
 @hot_loop
@@ -935,7 +1021,7 @@ def _find_pairs_1d(pos, reach, lo, hi, periodic, n_real):
     p3[:, 0] = x
     wrap = np.array([length, 0.0, 0.0])
     half = np.array([0.5 * length if periodic else np.inf, np.inf, np.inf])
-    return PairList(oi, oj, p3, wrap, half, n, poff, order)
+    return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), poff, order)
 
 
 def _pair_arrays(counts):
@@ -956,7 +1042,7 @@ def _make_csr(oi, oj, poff, order, n):
     # The CSR layout does not depend on the chunk count; more chunks only
     # add parallelism (and 4 * N bytes of counts each).
     nchunk = max(1, min(nb.get_num_threads(), _MAX_CSR_CHUNKS, npair // 65536))
-    if nchunk == 1:
+    if nchunk == 1 or poff is None:
         offsets = _build_csr_serial(oi, oj, n, pair, other, sign)
     else:
         offsets = _build_csr(oi, oj, poff, order, nchunk, pair, other, sign)

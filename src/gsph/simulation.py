@@ -332,10 +332,11 @@ class Simulation:
         write(self.snapshot(), path, overwrite=overwrite)
 
     # ------------------------------------------------------------------ memory
-    #: Peak bytes of a step per particle (real or ghost) and per neighbour pair, fitted to
-    #: the measured peak resident memory of periodic boxes (benchmarks/memory.py).
+    #: Peak bytes of a step per particle (real or ghost) and per neighbour pair (its two
+    #: int32 indices: pair passes are streamed), an upper bound of the measured peak
+    #: resident memory of periodic boxes (benchmarks/memory.py).
     BYTES_PER_PARTICLE = 1000
-    BYTES_PER_PAIR = 120
+    BYTES_PER_PAIR = 8
 
     def memory_estimate(self):
         """Estimated peak memory of a step in bytes.
@@ -444,6 +445,19 @@ class Simulation:
         else:
             gpos, gvel = np.empty((0, 3)), np.empty((0, 3))
             parent, flip = np.empty(0, np.int64), np.empty((0, 3))
+        rho = None
+        if self._next_density is not None:
+            pairs, rho, rho_star = self._next_density
+            self._next_density = None
+        else:
+            pairs = self._find_pairs(np.concatenate([self.pos, gpos]),
+                                     np.concatenate([reach, reach[parent]]), n)
+        if len(pairs.image_of):  # periodic images of real particles and ghosts
+            src = pairs.image_of
+            gpos = pairs.pos[n:]
+            gvel = np.concatenate([gvel, np.concatenate([self.vel, gvel])[src]])
+            flip = np.concatenate([flip, np.concatenate([np.ones((n, 3)), flip])[src]])
+            parent = np.concatenate([parent, np.concatenate([np.arange(n), parent])[src]])
         f = _Fields(n, np.concatenate([self.pos, gpos]), np.concatenate([self.vel, gvel]),
                     np.concatenate([self.mass, self.mass[parent]]),
                     np.concatenate([self.h, self.h[parent]]),
@@ -451,11 +465,7 @@ class Simulation:
                     parent, flip, self.dim, self.gamma, self._norm)
         rule = self._h_rule
         q_max = rule.kernel.q_max
-        if self._next_density is not None:
-            pairs, rho, rho_star = self._next_density
-            self._next_density = None
-        else:
-            pairs = self._find_pairs(f.pos, np.concatenate([reach, reach[parent]]), n)
+        if rho is None:
             rho, rho_star = self._density_sums(pairs, f.mass, f.h, n, np.empty(0))
         f.rho[:n] = rho
         f.p[:n] = (self.gamma - 1.0) * rho * self.u
@@ -466,8 +476,8 @@ class Simulation:
             return f
         f.v_sig = np.empty(n)
         gradients_and_signal_speed(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
-                                   pairs.half, n, f.mass, f.h, f.rho, f.p, f.c, f.vel,
-                                   self.dim, self._norm, q_max, rule.needs_gradients,
+                                   pairs.half, pairs.owner, n, f.mass, f.h, f.rho, f.p, f.c,
+                                   f.vel, self.dim, self._norm, q_max, rule.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
         if rule.needs_gradients:
             f.copy_to_ghosts("grad_rho", "grad_p", "grad_v")
@@ -484,7 +494,7 @@ class Simulation:
         """rho and rho* of the real particles over ``pairs`` (and Omega into ``omega``)."""
         rule = self._h_rule
         return density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
-                            n_real, mass, h, rule.c_smooth, self.dim,
+                            pairs.owner, n_real, mass, h, rule.c_smooth, self.dim,
                             self._norm, self._snorm, rule.kernel.q_max, omega)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).

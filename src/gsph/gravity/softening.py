@@ -35,7 +35,7 @@ OMEGA_MIN = 0.25
 
 
 @hot_loop
-def _pair_sum(pi, pj, pos, wrap, half, n_rows, mass, coef, inv_w2, q_max, acc):
+def _pair_sum(pi, pj, pos, wrap, half, owner, n_rows, mass, coef, inv_w2, q_max, acc):
     """acc_i = -sum_k m_k [zeta_i grad W(c h_i) + zeta_k grad W(c h_k)] of the first
     ``n_rows`` particles, streamed over the pairs (:mod:`gsph._jit`), with grad_i W(w) =
     coef / zeta * (exp(-r^2 / w^2) - exp(-q_max^2)) (x_i - x_k), coef = -2 zeta c_s
@@ -65,12 +65,13 @@ def _pair_sum(pi, pj, pos, wrap, half, n_rows, mass, coef, inv_w2, q_max, acc):
             b = buf[k - c0]
             for side in range(2):
                 a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
-                if a >= n_rows:
+                t = owner[a]
+                if t < 0:
                     continue
                 s = -mass[o] * b[3] * (1.0 if side == 0 else -1.0)
-                acc[a, 0] += s * b[0]
-                acc[a, 1] += s * b[1]
-                acc[a, 2] += s * b[2]
+                acc[t, 0] += s * b[0]
+                acc[t, 1] += s * b[1]
+                acc[t, 2] += s * b[2]
 
 
 def softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, c_smooth, dim, norm,
@@ -101,6 +102,7 @@ def softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, c_smooth, 
     zeta = -h / (dim * rho_star * np.maximum(omega, OMEGA_MIN)) * dphi_dh
     w = c_smooth * h
     acc = np.empty((n, 3))
-    _pair_sum(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half, n, mass,
+    _pair_sum(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half, pairs.owner,
+              n, mass,
               -2.0 * zeta * norm * w ** (-dim - 2.0), 1.0 / w ** 2, float(q_max), acc)
     return acc

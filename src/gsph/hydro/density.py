@@ -21,13 +21,13 @@ __all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
 
 
 @hot_loop
-def density_sums(pi, pj, pos, wrap, half, n_rows, mass, h, c_smooth, dim, norm, snorm, q_max,
+def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim, norm, snorm, q_max,
                  omega):
     """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
     density rho*_i = sum_j m_j W_s(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
     included, in one streamed pass over the pairs ``pi, pj`` of a
-    :class:`gsph.neighbours.PairList` (``pos, wrap, half``: its positions and images) for
-    the first ``n_rows`` particles. W is the truncated Gaussian (normalisation ``norm``),
+    :class:`gsph.neighbours.PairList` (``pos, wrap, half, owner``: its positions, images
+    and the particle each pair term goes to) for the first ``n_rows`` particles. W is the truncated Gaussian (normalisation ``norm``),
     W_s the Gaussian with a smooth cut-off (:func:`gsph.kernels.smooth_cut_wd`,
     normalisation ``snorm``), so that h is a continuous function of the positions.
 
@@ -77,8 +77,8 @@ def density_sums(pi, pj, pos, wrap, half, n_rows, mass, h, c_smooth, dim, norm, 
         for k in range(c0, c1):
             b = buf[k - c0]
             for side in range(2):
-                a = pi[k] if side == 0 else pj[k]
-                if a < n_rows:
+                a = owner[pi[k] if side == 0 else pj[k]]
+                if a >= 0:
                     rho[a] += b[3 * side]
                     rho_star[a] += b[3 * side + 1]
                     if with_omega and b[3 * side + 1] != 0.0:
@@ -95,7 +95,7 @@ def smoothing_length(mass, rho_star, dim, eta):
 
 
 @hot_loop
-def gradients_and_signal_speed(pi, pj, pos, wrap, half, n_rows, mass, h, rho, p, c, vel, dim,
+def gradients_and_signal_speed(pi, pj, pos, wrap, half, owner, n_rows, mass, h, rho, p, c, vel, dim,
                                norm, q_max, with_gradients, grad_rho, grad_p, grad_v, v_sig):
     """Gradients of rho, P and v and the pairwise signal speed of the first ``n_rows``
     particles, in one streamed pass over the pairs (as :func:`density_sums`).
@@ -144,10 +144,11 @@ def gradients_and_signal_speed(pi, pj, pos, wrap, half, n_rows, mass, h, rho, p,
             b = buf[k - c0]
             for side in range(2):
                 a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
-                if a >= n_rows:
+                t = owner[a]
+                if t < 0:
                     continue
-                if b[3] > v_sig[a]:
-                    v_sig[a] = b[3]
+                if b[3] > v_sig[t]:
+                    v_sig[t] = b[3]
                 f = b[4 + side]
                 if not with_gradients or f == 0.0:
                     continue
@@ -156,15 +157,15 @@ def gradients_and_signal_speed(pi, pj, pos, wrap, half, n_rows, mass, h, rho, p,
                 gy = f * (s * b[1])
                 gz = f * (s * b[2])
                 d = rho[o] - rho[a]
-                grad_rho[a, 0] += d * gx
-                grad_rho[a, 1] += d * gy
-                grad_rho[a, 2] += d * gz
+                grad_rho[t, 0] += d * gx
+                grad_rho[t, 1] += d * gy
+                grad_rho[t, 2] += d * gz
                 d = p[o] - p[a]
-                grad_p[a, 0] += d * gx
-                grad_p[a, 1] += d * gy
-                grad_p[a, 2] += d * gz
+                grad_p[t, 0] += d * gx
+                grad_p[t, 1] += d * gy
+                grad_p[t, 2] += d * gz
                 for y in range(3):
                     d = vel[o, y] - vel[a, y]
-                    grad_v[a, 0, y] += d * gx
-                    grad_v[a, 1, y] += d * gy
-                    grad_v[a, 2, y] += d * gz
+                    grad_v[t, 0, y] += d * gx
+                    grad_v[t, 1, y] += d * gy
+                    grad_v[t, 2, y] += d * gz

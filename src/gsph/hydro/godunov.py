@@ -127,30 +127,33 @@ def half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt):
 
 
 @numba.njit(cache=True, inline="always")
-def scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g, w, acc, work):
+def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
     """Add the terms of pairs ``c0:c1`` (rows ``0:c1 - c0`` of the chunk buffers ``g``
     (3 columns) and ``w``) to both particles, in pair order: acc_i -= m_j g, work_i += m_j
-    w, acc_j += m_i g, work_j -= m_i w (I02 eqs. 67-68), for particles below ``n_rows``."""
+    w, acc_j += m_i g, work_j -= m_i w (I02 eqs. 67-68), each into the row ``owner`` names
+    (a periodic image's real particle; none, -1, for a wall ghost)."""
     for k in range(c0, c1):
         q = k - c0
         for side in range(2):
             a, o = (pi[k], pj[k]) if side == 0 else (pj[k], pi[k])
-            if a >= n_rows:
+            t = owner[a]
+            if t < 0:
                 continue
             f = (1.0 if side == 0 else -1.0) * mass[o]
-            acc[a, 0] -= f * g[q, 0]
-            acc[a, 1] -= f * g[q, 1]
-            acc[a, 2] -= f * g[q, 2]
-            work[a] += f * w[q]
+            acc[t, 0] -= f * g[q, 0]
+            acc[t, 1] -= f * g[q, 1]
+            acc[t, 2] -= f * g[q, 2]
+            work[t] += f * w[q]
 
 
 @hot_loop
-def pair_fluxes(pi, pj, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
+def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
                 vel_drift, n_rows, mass, acc, work):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
-    wrap, half``: the positions and images of their :class:`gsph.neighbours.PairList`).
+    wrap, half, owner``: the positions, images and term owners of their
+    :class:`gsph.neighbours.PairList`).
     For every pair: V2_ij, the Riemann states, (P*, v*), then P* G_ij and P* v* e.G_ij
     added to both particles (:func:`scatter_pair_terms`).
 
@@ -188,7 +191,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, gr
                 pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v,
                 dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, dim,
                 norm, q2, vel_drift)
-        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g_out, w_out, acc, work)
+        scatter_pair_terms(c0, c1, pi, pj, owner, mass, g_out, w_out, acc, work)
 
 
 @numba.njit(cache=True, inline="always")
@@ -462,7 +465,7 @@ class Godunov(Scheme):
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
         pair_fluxes(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
-                    state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
+                    pairs.owner, state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
                     state.grad_p, state.grad_v, dt, state.gamma, self.order,
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,

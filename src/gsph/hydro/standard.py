@@ -58,12 +58,12 @@ def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta, dim, n
 
 
 @hot_loop
-def sph_pair_forces(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim, norm,
+def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm,
                     q_max, vel_drift, hdt, n_rows, mass, acc):
     """acc_i = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij (Monaghan 1992
     eq. 3.3 with Pi of Monaghan 1997 eq. 4.7) of the first ``n_rows`` particles, streamed
-    over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList` (``pos, wrap, half``:
-    its positions and images).
+    over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList` (``pos, wrap, half,
+    owner``: its positions, images and term owners).
 
     ``rho, p, c, vel, h``: per-particle density, pressure, sound speed, velocity (N, 3)
     and smoothing length, real particles then ghosts, code units; ``alpha`` per particle
@@ -93,11 +93,11 @@ def sph_pair_forces(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim
             g[q, 0] = f * rr * ux
             g[q, 1] = f * rr * uy
             g[q, 2] = f * rr * uz
-        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, g, zero, acc, work)
+        scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, zero, acc, work)
 
 
 @hot_loop
-def sph_pair_work(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
+def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
                   vstar, vel_drift, hdt, n_rows, mass, work):
     """work_i = sum_j m_j w_ij of the first ``n_rows`` particles, streamed over the pairs
     as :func:`sph_pair_forces`, with the pair work w_ij = (A_i v*_j + A_j v*_i) . grad_i
@@ -128,7 +128,7 @@ def sph_pair_work(pi, pj, pos, wrap, half, rho, p, c, vel, h, alpha, beta, dim, 
                  + (ai * vstar[j, 1] + aj * vstar[i, 1]) * uy
                  + (ai * vstar[j, 2] + aj * vstar[i, 2]) * uz)
             w[k - c0] = -gw * rr * s
-        scatter_pair_terms(c0, c1, pi, pj, n_rows, mass, zero, w, acc, work)
+        scatter_pair_terms(c0, c1, pi, pj, owner, mass, zero, w, acc, work)
 
 
 class StandardSPH(Scheme):
@@ -195,7 +195,8 @@ class StandardSPH(Scheme):
         :meth:`gsph.hydro.Godunov.accelerations`."""
         vel_drift = state.vel if vel_drift is None else vel_drift
         alpha = self.viscosity_coefficients(state)
-        geometry = (pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half)
+        geometry = (pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
+                    pairs.owner)
         common = (state.rho, state.p, state.c, state.vel, state.h, alpha, self.beta,
                   state.dim, state.norm, self.kernel.q_max)
         acc = np.empty((n_rows, 3))
