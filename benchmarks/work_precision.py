@@ -64,14 +64,14 @@ def main(problems=None):
     ds.to_netcdf(path)
     summary = {"repeats": REPEATS, "orders": {}, "sod_time_to_1e-3": {}}
     dims = {p: spec["kwargs"].get("dim", 1) for p, spec in wp.PROBLEMS.items()}
-    for prob in wp.PROBLEMS:
+    for prob in wp.DEFAULT_PROBLEMS:
         summary["orders"][prob] = {}
-        for scheme in wp.SCHEMES:
+        for scheme in wp.DEFAULT_SCHEMES:
             sel = ds.where((ds.problem == prob) & (ds.scheme == scheme) & (ds.threads == 1)
                            & (ds.status == "ok"), drop=True)
             summary["orders"][prob][scheme] = wp.fitted_order(sel["n_particles"].values,
                                                               sel["error"].values, dims[prob])
-    for scheme in wp.SCHEMES:
+    for scheme in wp.DEFAULT_SCHEMES:
         summary["sod_time_to_1e-3"][scheme] = {
             f"{t}_threads": wp.time_to_reach(ds, "sod", scheme, 1e-3, threads=t) for t in (1, 2)}
     failed = ds.where(ds.status != "ok", drop=True)
@@ -108,7 +108,7 @@ def main(problems=None):
         print(f"{threads} thread(s): PySPH reaches L1(rho) = {target:.3e} at N = {npart[-1]} in "
               f"{wall[-1]:.2f} s; gsph (gsph2_cubic) reaches it in {t_gsph:.3f} s: "
               f"{wall[-1] / t_gsph:.1f}x faster", flush=True)
-    for prob in wp.PROBLEMS:
+    for prob in wp.DEFAULT_PROBLEMS:
         for threads in (1, 2):
             extra = ({f"PySPH GSPH ({threads} thr)": peers[threads]}
                      if prob == "sod" and threads in peers else None)

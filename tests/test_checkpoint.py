@@ -38,7 +38,7 @@ def test_restart_of_a_walled_tube_in_physical_units(tmp_path):
     x = (np.arange(40) + 0.5) / 40
     parts = gsph.Particles(pos=x * u.pc, mass=np.full(40, 0.025) * u.Msun,
                            u=np.where(x < 0.5, 1.0, 0.5) * u.pc**2 / u.Myr**2, units=us)
-    scene = gsph.Scene(parts, gsph.Box([0.0], [1.0], walls=True), gamma=1.4)
+    scene = gsph.Scene(parts, gsph.Box([0.0] * u.pc, [1.0] * u.pc, walls=True), gamma=1.4)
     full = gsph.Simulation(scene)
     full.run(10.0, max_steps=10, progress=False)
     half = gsph.Simulation(scene)
@@ -140,9 +140,9 @@ def test_periodic_snapshots_and_checkpoints(tmp_path):
             snapshot_path=str(tmp_path / "s_{index:03d}.h5"), snapshot_steps=None,
             checkpoint_path=tmp_path / "c.chk", checkpoint_steps=5)
     snaps = sorted(tmp_path.glob("s_*.h5"))
-    assert [p.name for p in snaps] == ["s_000.h5", "s_001.h5"]
+    assert [p.name for p in snaps] == ["s_000.h5", "s_001.h5", "s_002.h5"]
     times = [gsph.io.read(p).attrs["time"] for p in snaps]
-    assert 0.02 <= times[0] < 0.03 and 0.04 <= times[1] < 0.05
+    assert times == [0.0, 0.02, 0.04]  # t = 0 and exactly every 0.02 (tests/test_outputs.py)
     assert gsph.Simulation.restart(tmp_path / "c.chk").step_count % 5 == 0
     with pytest.raises(ValueError, match="checkpoint_path"):
         sim.run(0.06, checkpoint_steps=2)

@@ -115,7 +115,7 @@ def test_huge_step_respects_floor(make):
 
 
 def test_temperature_floor():
-    model = ConstantCoolingTime(tau=1.0, T_floor=100.0, mu=1.27)
+    model = ConstantCoolingTime(tau=1.0 * un.Myr, T_floor=100.0, mu=1.27)
     model.setup(ISM, GAMMA)
     rho, u, ab = _gas(3, u0=10.0)
     model.apply(rho, u, ab, 0.0, 1e3)

@@ -355,8 +355,6 @@ def test_gsph_rates_are_allowed():
 
 
 @pytest.mark.parametrize("value, match", [
-    (2 * un.Myr, r"tau takes a plain number \(code units; kelvin for temperatures\), got "
-     r"the Quantity .*to_value\(units\.unit"),
     (1 + 2j, "tau must be a real number"),
     ("fast", "tau must be a real number"),
     (True, "tau must be a real number"),

@@ -15,7 +15,8 @@ def sim3d():
     a = base.particles.arrays
     parts = gsph.Particles(pos=a.pos * u.pc, vel=a.vel * u.pc / u.Myr, mass=a.mass * u.Msun,
                            u=a.u * (u.pc / u.Myr) ** 2, units=us)
-    sim = gsph.Simulation(gsph.Scene(parts, base.box, gamma=base.gamma))
+    box = gsph.Box(base.box.lo * u.pc, base.box.hi * u.pc, periodic=True)
+    sim = gsph.Simulation(gsph.Scene(parts, box, gamma=base.gamma))
     sim.run(1.0, max_steps=2, progress=False)
     return sim
 

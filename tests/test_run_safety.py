@@ -187,12 +187,13 @@ def test_gravity_softening_as_a_quantity_is_converted_to_code_units():
     pos = rng.normal(size=(300, 3))
     parts = gsph.Particles(pos=pos * u.pc, mass=np.full(300, 1.0) * u.Msun,
                            u=np.full(300, 1.0) * u.pc**2 / u.Myr**2, units=us)
-    scene = gsph.Scene(parts, gsph.Box([-10.0] * 3, [10.0] * 3), gamma=5 / 3)
+    scene = gsph.Scene(parts, gsph.Box([-10.0] * 3 * u.pc, [10.0] * 3 * u.pc), gamma=5 / 3)
     a = gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=0.1 * u.pc))
     b = gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=(0.1 * u.pc).to(u.AU)))
-    c = gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=0.1))
     assert a.gravity.softening == 0.1 and b.gravity.softening == pytest.approx(0.1, rel=1e-12)
-    assert np.array_equal(a._g_acc, c._g_acc)
+    np.testing.assert_allclose(a._g_acc, b._g_acc, rtol=1e-12)
+    with pytest.raises(ValueError, match="softening is a bare number but the particles have units"):
+        gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=0.1))
     with pytest.raises(ValueError, match="softening must be a length"):
         gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=0.1 * u.Myr))
     with pytest.raises(ValueError, match="softening must be a positive length"):
@@ -200,14 +201,15 @@ def test_gravity_softening_as_a_quantity_is_converted_to_code_units():
 
 
 def test_a_run_too_large_for_the_memory_is_refused_with_the_estimate(monkeypatch):
-    monkeypatch.setattr(simmod, "available_memory", lambda: 10 * 2**20)
+    monkeypatch.setattr(simmod, "available_memory", lambda: 2**20)
     with pytest.raises(MemoryError, match=r"1000 particles need about .* GiB per step "
                                           r"\(.* kB per particle\), but only 0\.0 GiB"):
         gsph.Simulation(periodic_box(10, dim=3))
     monkeypatch.setattr(simmod, "available_memory", lambda: None)
     sim = gsph.Simulation(periodic_box(10, dim=3))
     per_particle = sim.memory_estimate() / len(sim.pos)
-    assert 1e4 < per_particle < 1e5  # ~320 neighbours in 3D at the default kernel
+    # ~320 neighbours in 3D at the default kernel: 160 pairs of 8 bytes, and the particle's
+    assert 1.5e3 < per_particle < 5e3  # own arrays (benchmarks/memory.py: 1.7 kB measured)
 
 
 def test_a_single_particle_in_an_open_box_says_why_it_cannot_run():

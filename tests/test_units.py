@@ -63,7 +63,8 @@ def _physical_sod(units_in):
     parts = gsph.Particles(pos=(a.pos[:, :1] * L).to(lu), vel=(a.vel[:, :1] * L / T).to(vu),
                            mass=(a.mass * M).to(mu_), u=(a.u * (L / T) ** 2).to(vu**2),
                            h=(a.h * L).to(lu), units=PHYS)
-    return ref, gsph.Scene(parts, ref.box, gamma=ref.gamma, name="sod", reference=ref.reference)
+    box = gsph.Box(ref.box.lo[:1] * L, ref.box.hi[:1] * L, walls=True)
+    return ref, gsph.Scene(parts, box, gamma=ref.gamma, name="sod", reference=ref.reference)
 
 
 def test_sod_in_physical_units_matches_the_dimensionless_run():

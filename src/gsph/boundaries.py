@@ -8,6 +8,8 @@ problem has v* = 0 exactly (the solvers are bitwise mirror-symmetric).
 """
 import numpy as np
 
+from .units import _astropy, has_units
+
 __all__ = ["Box"]
 
 
@@ -17,9 +19,10 @@ class Box:
     Parameters
     ----------
     lo, hi : sequence of float, or Quantity
-        Lower and upper corners, one value per dimension: numbers in code units, or
-        astropy Quantities (lengths), converted to code units when the box joins a
-        :class:`gsph.Scene` (with the particles' unit system).
+        Lower and upper corners, one value per dimension: lengths as astropy Quantities
+        or unyt arrays in any unit (``[0, 0] * u.pc``), converted to code units when the
+        box joins a :class:`gsph.Scene` (with the particles' unit system), or bare numbers,
+        which are code units and accepted only with dimensionless particles.
     periodic : bool or sequence of bool
         Periodic dimensions.
     walls : bool or sequence of bool
@@ -33,9 +36,15 @@ class Box:
 
     def __init__(self, lo, hi, periodic=False, walls=False):
         self.quantity = None
-        if hasattr(lo, "unit") or hasattr(hi, "unit"):
-            if not (hasattr(lo, "unit") and hasattr(hi, "unit")):
+        self._code_units = False  # bare numbers: code units once in_units has checked
+        if has_units(lo) or has_units(hi):
+            if not (has_units(lo) and has_units(hi)):
                 raise ValueError("give both lo and hi with units, or neither")
+            lo, hi = _astropy(lo), _astropy(hi)
+            for name, q in (("lo", lo), ("hi", hi)):
+                if q.unit.physical_type != "length":
+                    raise ValueError(f"box {name} must be a length (e.g. [0, 0] * u.pc), got "
+                                     f"{q.unit} ({q.unit.physical_type})")
             self.quantity = (lo, hi)
             lo, hi = lo.value, hi.to_value(lo.unit)
         lo = np.atleast_1d(np.asarray(lo, dtype=float))
@@ -59,12 +68,27 @@ class Box:
             raise ValueError(f"dimension {int(np.argmax(both))} cannot be both periodic and walled")
 
     def in_units(self, units):
-        """This box in the code units of ``units`` (a new Box if it was given with units)."""
+        """This box in the code units of ``units`` (a :class:`gsph.UnitSystem`): a new Box
+        if it was given with units; ValueError for bare numbers beside units (except for a
+        box that is in code units already, from :meth:`from_config` or this method)."""
         if self.quantity is None:
+            if not (units.dimensionless or self._code_units):
+                raise ValueError(f"the box corners {self.lo[:self.dim].tolist()} .. "
+                                 f"{self.hi[:self.dim].tolist()} are bare numbers but the "
+                                 f"particles have units ({units!r}): give lo and hi as "
+                                 "lengths, e.g. gsph.Box([0, 0] * u.pc, [1, 1] * u.pc)")
             return self
         lo, hi = (units.to_code(q, "length", name=n) for q, n in zip(self.quantity,
                                                                      ("box lo", "box hi")))
-        return Box(lo, hi, periodic=self.periodic[:self.dim], walls=self.walls[:self.dim])
+        return Box._in_code_units(lo, hi, periodic=self.periodic[:self.dim],
+                                  walls=self.walls[:self.dim])
+
+    @classmethod
+    def _in_code_units(cls, lo, hi, **kinds):
+        """A box whose bare numbers are known to be code units (any unit system)."""
+        box = cls(lo, hi, **kinds)
+        box._code_units = True
+        return box
 
     def _flags(self, value, name):
         flags = np.zeros(3, dtype=bool)
@@ -155,8 +179,9 @@ class Box:
 
     @classmethod
     def from_config(cls, cfg):
-        """Inverse of :meth:`config`."""
-        return cls(cfg["lo"], cfg["hi"], periodic=cfg["periodic"], walls=cfg["walls"])
+        """Inverse of :meth:`config` (code units, of any unit system)."""
+        return cls._in_code_units(cfg["lo"], cfg["hi"], periodic=cfg["periodic"],
+                                  walls=cfg["walls"])
 
     def __repr__(self):
         return (f"Box(lo={self.lo[:self.dim].tolist()}, hi={self.hi[:self.dim].tolist()}, "

@@ -36,6 +36,23 @@ def first_duplicate(values):
     return int(order[k]), int(order[k + 1])
 
 
+def _mean_molecular_weight(mu, units):
+    """The mean molecular weight ``mu`` as a float: a finite real number > 0, given with a
+    ``units`` system that has units (mu sets a temperature scale, which pure code units
+    lack)."""
+    if (hasattr(mu, "unit") or hasattr(mu, "units") or isinstance(mu, (bool, np.bool_, str))
+            or np.ndim(mu) != 0 or np.iscomplexobj(mu)):
+        raise TypeError(f"mu must be a real number (the mean molecular weight), got "
+                        f"{mu!r}")
+    value = float(mu)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"mu must be a finite number > 0, got {mu!r}")
+    if units.dimensionless:
+        raise ValueError("mu needs a unit system with units (gsph.UnitSystem): without "
+                         "them there is no temperature scale")
+    return value
+
+
 def _as_ids(ids, n):
     """Particle ids as int64: integers, or floats with integral values (e.g. read back from
     a float column); ValueError for NaN, fractional or out-of-range values, TypeError for
@@ -86,7 +103,9 @@ class Particles:
         Gas temperature (> 0, in K); needs ``mu`` and ``gamma``: u = k_B T / ((gamma - 1)
         mu m_p), with m_p the proton mass.
     mu : float, optional
-        Mean molecular weight (e.g. 2.33 for molecular gas, 0.6 for ionised gas).
+        Mean molecular weight (e.g. 2.33 for molecular gas, 0.6 for ionised gas); kept as
+        ``mu`` (also with ``u``), so that snapshots get a temperature. Needs a unit system
+        with units.
     gamma : float, optional
         Adiabatic index used to convert the temperature (the Scene must use the same).
     vel : array_like or Quantity, optional
@@ -146,6 +165,7 @@ class Particles:
                 raise ValueError(f"vel must have the shape of pos {(n, dim)}, got {vel.shape}")
             a.vel[:, :dim] = vel
         a.mass = self._positive("mass", mass)
+        self.mu = None if mu is None else _mean_molecular_weight(mu, units)
         self.gamma = None
         if (u is None) == (temperature is None):
             raise ValueError("give either u (specific internal energy) or temperature")

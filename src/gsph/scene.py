@@ -2,7 +2,7 @@
 import numpy as np
 
 from .boundaries import Box
-from .particles import Particles
+from .particles import Particles, _mean_molecular_weight
 
 __all__ = ["Scene"]
 
@@ -23,8 +23,11 @@ class Scene:
     reference : dict, optional
         How to compute the exact solution, e.g. ``{"kind": "riemann", "left": {...},
         "right": {...}, "x_interface": 0.0, "gamma": 1.4}`` for shock tubes.
-    t_end : float, optional
-        The problem's customary end time.
+    t_end : float or Quantity, optional
+        The problem's customary end time (a bare number is in code units).
+    mu : float, optional
+        Mean molecular weight, for the snapshots' temperature (default: the particles'
+        ``mu``; if both are given they must agree).
 
     Examples
     --------
@@ -36,7 +39,7 @@ class Scene:
     """
 
     def __init__(self, particles, box, gamma=5.0 / 3.0, name="custom", reference=None,
-                 t_end=None):
+                 t_end=None, mu=None):
         if not isinstance(particles, Particles):
             raise TypeError(f"particles must be a gsph.Particles, got {type(particles).__name__}")
         if not isinstance(box, Box):
@@ -51,6 +54,11 @@ class Scene:
         if particles.gamma is not None and abs(particles.gamma - gamma) > 1e-12 * gamma:
             raise ValueError(f"the particles' temperatures were converted with gamma = "
                              f"{particles.gamma}, but the scene uses gamma = {gamma}")
+        if mu is not None:
+            mu = _mean_molecular_weight(mu, particles.units)
+            if particles.mu is not None and mu != particles.mu:
+                raise ValueError(f"the particles have mu = {particles.mu}, but the scene is "
+                                 f"given mu = {mu}")
         inside = box.contains(pos)
         if not inside.all():
             i = int(np.flatnonzero(~inside)[0])
@@ -59,8 +67,11 @@ class Scene:
         self.particles = particles
         self.box = box
         self.gamma = gamma
+        self.mu = particles.mu if mu is None else mu
         self.name = name
         self.reference = reference
+        if t_end is not None and (hasattr(t_end, "unit") or hasattr(t_end, "units")):
+            t_end = float(particles.units.to_code(t_end, "time", name="t_end"))
         self.t_end = t_end
 
     @property

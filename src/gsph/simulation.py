@@ -93,6 +93,33 @@ def _check_modules(gravity, cooling, chemistry):
                             f"got {module!r}")
 
 
+#: Output-schedule state of a run that has written no snapshot: the next file index, the
+#: time of the last snapshot written, and the schedule t0 + k every (k = ``next``) of
+#: ``snapshot_every`` (see :meth:`Simulation.run`).
+_NO_OUTPUTS = {"index": 0, "last_time": None, "t0": None, "every": None, "next": 0}
+
+
+def time_left(steps, wall, t_left, dt):
+    """Pace and estimated wall-clock time still to go of a run: (steps/s, seconds).
+
+    ``t_left / dt`` more steps at the pace of ``steps`` steps that took ``wall`` seconds;
+    (None, None) before any step is timed. :meth:`Simulation.run` times the steps after
+    its first one, which compiles the Numba kernels (seconds to minutes, once per
+    installation; then they load from the cache) and would make the estimate far too long.
+
+    Examples
+    --------
+    >>> time_left(steps=10, wall=2.0, t_left=1.0, dt=0.01)  # 100 steps at 5 steps/s
+    (5.0, 20.0)
+    >>> time_left(steps=0, wall=0.0, t_left=1.0, dt=0.01)
+    (None, None)
+    """
+    if steps < 1 or not wall > 0:
+        return None, None
+    rate = steps / wall
+    return rate, t_left / max(dt, 1e-300) / rate
+
+
 class SimulationError(RuntimeError):
     """The state became unphysical (non-finite position, velocity or energy, or u <= 0), or
     the smoothing lengths did not converge at start-up."""
@@ -189,6 +216,9 @@ class Simulation:
         Particle state (code units; ``pos`` and ``vel`` are (N, 3)).
     plan : list of str
         The ordered steps this run takes: only those of the physics it was given.
+    E_radiated : float
+        Energy the cooling has taken out since the start (code units; 0 without cooling):
+        ``E_tot + E_radiated`` of :meth:`diagnostics` is conserved.
 
     Examples
     --------
@@ -251,17 +281,20 @@ class Simulation:
         self.time = 0.0
         self.step_count = 0
         self.last_dt = 0.0
+        self.E_radiated = 0.0
+        self._outputs = dict(_NO_OUTPUTS)
         self._norm = self._h_rule.kernel.norm(self.dim)
         self._snorm = self._h_rule.kernel.smooth_norm(self.dim)
         self._reach_factor = self._h_rule.reach_factor
         self._fields = None
         self._next_density = None  # (pairs, rho, rho*) of the gravity update, for _prepare
+        # the modules' options with units become code units of the particles' system
         if gravity is not None:
             gravity.bind(self.units)
         self.G = self.units.G if getattr(gravity, "G", None) is None else gravity.G
         for module in (cooling, chemistry):
             if module is not None:
-                module.setup(self.units, self.gamma)
+                module.setup(self.units, self.gamma, self.dim)
         self.plan = self._build_plan()
         if "boundaries" in self.plan:  # start inside the box; step() keeps it so
             self.box.wrap(self.pos, self.vel)
@@ -312,7 +345,7 @@ class Simulation:
         parts = Particles.from_arrays(state["pos"], state["vel"], state["mass"], state["u"],
                                       state["h"], state["ids"], sc["dim"], units=units)
         scene = Scene(parts, Box.from_config(sc["box"]), gamma=sc["gamma"], name=sc["name"],
-                      reference=sc["reference"], t_end=sc["t_end"])
+                      reference=sc["reference"], t_end=sc["t_end"], mu=sc.get("mu"))
         modules = _modules_from_config(meta, cooling, chemistry)
         sim = cls.__new__(cls)
         sim._setup(scene, **modules)
@@ -321,6 +354,8 @@ class Simulation:
         sim.time = meta["time"]
         sim.step_count = meta["step_count"]
         sim.last_dt = meta["last_dt"]
+        sim.E_radiated = meta.get("E_radiated", 0.0)  # older checkpoints: counted from here
+        sim._outputs.update(meta.get("outputs", {}))
         sim._history = history
         return sim
 
@@ -343,8 +378,8 @@ class Simulation:
 
         Each particle has ``V_d (R eta)^d`` neighbours within its reach ``R h`` (h = eta
         (m/rho)^(1/d); V_d the volume of the unit d-ball), half of them as stored pairs;
-        periodic and wall boundaries add ghost particles (no pairs of their own) in a
-        layer of width ``R h`` on each side.
+        walls add mirror ghosts and periodic boxes narrower than twice the reach add
+        periodic images (no pairs of their own) in a layer of width ``R h`` on each side.
         """
         n = len(self.pos)
         if self.hydro is None:
@@ -352,10 +387,11 @@ class Simulation:
         d = self.dim
         ball = math.pi ** (d / 2) / math.gamma(d / 2 + 1)
         pairs_per_particle = 0.5 * ball * (self._reach_factor * self._h_rule.eta) ** d
-        layer = 2.0 * self._reach_factor * float(np.median(self.h))
+        reach = self._reach_factor * float(np.median(self.h))
         width = (self.box.hi - self.box.lo)[:d]
-        closed = (self.box.periodic | self.box.walls)[:d]
-        with_ghosts = float(np.prod(np.where(closed, 1.0 + layer / width, 1.0)))
+        small = self.box.periodic[:d] & (reach >= 0.5 * width)
+        with_ghosts = float(np.prod(np.where(self.box.walls[:d] | small,
+                                             1.0 + 2.0 * reach / width, 1.0)))
         return n * (with_ghosts * self.BYTES_PER_PARTICLE
                     + pairs_per_particle * self.BYTES_PER_PAIR)
 
@@ -572,7 +608,9 @@ class Simulation:
         Gravity enters as a half kick with the accelerations at the start of the step and
         one with those at its end (kick-drift-kick); the hydro update between them is the
         time-centred one of I02 §3.5. Cooling and chemistry then act over the step at the
-        density of its start (operator splitting).
+        density of its start (operator splitting); the energy the cooling takes out,
+        sum_i m_i (u_i before - u_i after) (negative where it heats), adds to
+        ``E_radiated``.
 
         Where the step would leave a particle with u <= 0 (a cold particle next to a
         strong pressure jump pushed past v* by a step too long for it), it is retried with
@@ -619,9 +657,12 @@ class Simulation:
                 self._update_gravity()
                 self.vel += 0.5 * dt * self._g_acc
             self._check_state(self.step_count + 1, self.time + dt, "the hydro update")
+            radiated = 0.0
             if self.cooling is not None:
+                u_before = self.u.copy()
                 self.cooling.apply(f.rho[:n], self.u, self._species(), self.time, dt)
                 self._check_state(self.step_count + 1, self.time + dt, "cooling")
+                radiated = float(np.sum(self.mass * (u_before - self.u)))
             if self.chemistry is not None:
                 self.chemistry.apply(f.rho[:n], self.u, self.abundances, self.time, dt)
                 self._check_state(self.step_count + 1, self.time + dt, "chemistry")
@@ -639,6 +680,7 @@ class Simulation:
         self.time += dt
         self.step_count += 1
         self.last_dt = dt
+        self.E_radiated += radiated
         self._record()
 
     #: How often one step may be halved to keep the internal energy positive.
@@ -658,19 +700,50 @@ class Simulation:
     def _check_state(self, step, time, after):
         """Raise SimulationError naming the first particle left non-finite or with u <= 0
         (or, after chemistry, with non-finite abundances) by the module ``after``."""
+        kinds = {"pos": "length", "vel": "velocity", "u": "specific_energy",
+                 "abundances": "dimensionless"}
         names = ("pos", "vel", "u") + (("abundances",) if after == "chemistry" else ())
+        when = f"after {after} at step {step}, t = {self._time_text(time)}"
         for name in names:
             a = getattr(self, name)
             bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
+                value = a[i, :self.dim] if name in ("pos", "vel") else a[i]
+                unit = self.units.unit_string(kinds[name], self.dim)
                 raise SimulationError(f"{name} of particle {i} (id {self.ids[i]}) became "
-                                      f"{a[i]} after {after} at step {step}, t = {time:.6g}")
+                                      f"{f'{value} {unit}'.strip()} {when}")
         if np.any(self.u <= 0):
             i = int(np.flatnonzero(self.u <= 0)[0])
+            unit = self.units.unit_string("specific_energy", self.dim)
             raise SimulationError(f"internal energy of particle {i} (id {self.ids[i]}) became "
-                                  f"{self.u[i]:.3e} after {after} at step {step}, "
-                                  f"t = {time:.6g}; {self._HINTS[after]}")
+                                  f"{f'{self.u[i]:.3e} {unit}'.strip()} {when}; "
+                                  f"{self._HINTS[after]}")
+
+    def _time_text(self, t, spec=".6g"):
+        """A code-unit time as text in the run's units: '0.42 Myr' ('0.42' unit-free)."""
+        if self.units.dimensionless:
+            return format(t, spec)
+        q = self.units.time_quantity(t)
+        return f"{format(q.value, spec)} {q.unit}"
+
+    #: Seconds of wall-clock time between two progress lines of :meth:`run`.
+    PROGRESS_EVERY = 2.0
+
+    def _progress_line(self, t_end, steps, wall):
+        """The progress line of :meth:`run`, times in the run's units, with the pace of
+        ``steps`` steps that took ``wall`` seconds (:func:`time_left`)."""
+        rate, left = time_left(steps, wall, t_end - self.time, self.last_dt)
+        pace = "" if rate is None else f"  {rate:.1f} steps/s  ~{left:.0f} s left"
+        return (f"gsph: step {self.step_count}  t = {self._time_text(self.time, '.5g')} / "
+                f"{self._time_text(t_end, '.5g')}  dt = {self._time_text(self.last_dt, '.3e')}"
+                f"{pace}")
+
+    @property
+    def time_quantity(self):
+        """The current time as an astropy Quantity in the run's time unit
+        (:attr:`gsph.UnitSystem.time_unit`, e.g. Myr); ``time`` is the same in code units."""
+        return self.units.time_quantity(self.time)
 
     def run(self, t_end, progress=None, max_steps=None, snapshot_every=None,
             snapshot_steps=None, snapshot_path="snapshot_{index:04d}.h5", checkpoint_path=None,
@@ -681,20 +754,23 @@ class Simulation:
         ----------
         t_end : float or Quantity
             End time (a bare number is in code units); the last step is shortened to
-            land on it.
+            land on it exactly.
         progress : bool or None
-            Print a progress line to stderr every few seconds; None shows it only once
-            the run has taken more than 5 s.
+            Print a progress line to stderr every ``PROGRESS_EVERY`` seconds, with times
+            in the run's units ("t = 0.42 Myr / 1 Myr") and the time left at the pace of
+            the steps after the first (which compiles the kernels; :func:`time_left`);
+            None shows it only once the run has taken more than 5 s.
         max_steps : int, optional
             Stop after this many steps even if ``t_end`` is not reached.
         snapshot_every : float or Quantity, optional
-            Write a gsph-HDF5 snapshot every this much simulated time (steps are not
-            shortened to hit output times: the first step past each output time writes).
+            Write a gsph-HDF5 snapshot at the times t0 + k ``snapshot_every`` (k = 0, 1,
+            ...), landing on each exactly (Outputs, below).
         snapshot_steps : int, optional
             Write a snapshot every this many steps.
         snapshot_path : str
-            File name pattern of the snapshots; ``{index}`` counts them from 0, ``{step}``
-            is the step number.
+            File name pattern of the snapshots; ``{index}`` counts the snapshots of this
+            simulation from 0 (across run() calls and restarts), ``{step}`` is the step
+            number.
         checkpoint_path : str, optional
             Where to write checkpoints (each replaces the previous one atomically).
         checkpoint_steps, checkpoint_wall : int, float, optional
@@ -710,6 +786,21 @@ class Simulation:
         ``<scene>-failed.chk``) and raises :class:`SimulationError` chained to the cause;
         so does a step limit below ``MIN_DT_FRACTION`` of the run's length (a stalled run,
         which would need more than 1e9 steps).
+
+        Outputs: ``snapshot_every`` starts a schedule t_k = t0 + k every, t0 the current
+        time, and writes the t0 snapshot at once (unless a snapshot of this time was just
+        written). A step that would cross t_k is shortened to end on it, the time set to
+        t_k bitwise; a step that would end less than ``SLIVER`` of the step limit short of
+        t_k (or t_end) is replaced by two halves of the time left, so no sliver step
+        follows; no step is longer than the limit. An output time within ``OUTPUT_TOL``
+        every of t_end is written at t_end. A later run() with the same ``snapshot_every``,
+        on this simulation or one restarted from its checkpoint, continues the schedule
+        and the ``{index}`` count (no output time is written twice); another value starts
+        a new schedule at the current time (checkpoints written before schedules were
+        stored restart with none: new schedule, index 0). Snapshots carry
+        ``output_index`` and, those of the schedule, ``output_time`` (t0 + k every) and
+        ``snapshot_every`` in their attrs; :func:`gsph.io.open_series` opens them as one
+        Dataset along ``time``.
         """
         t_end = self._code_time(t_end, "t_end")
         if not math.isfinite(t_end) or t_end < self.time:
@@ -747,39 +838,41 @@ class Simulation:
         start = _time.perf_counter()
         last_print = last_chk = start
         steps = 0
-        n_snap = 0
-        next_snap = self.time + every if every is not None else math.inf
+        if every is not None:
+            self._start_schedule(every)
         self.interrupted = False
         self._interrupt = DeferredInterrupt()
         with self._interrupt as guard:
             try:
+                if every is not None and self._output_time(t_end) == self.time:
+                    self._write_output(snapshot_path, scheduled=True)
                 while (self.time < t_end * (1 - 1e-14) and not guard.requested
                        and (max_steps is None or steps < max_steps)):
                     limit = self.timestep()
                     if limit < self.MIN_DT_FRACTION * run_length:
                         self._raise_stalled(limit, run_length)
-                    self.step(min(limit, t_end - self.time))
+                    target = t_end if every is None else min(self._output_time(t_end), t_end)
+                    dt, lands = self._dt_towards(target, limit)
+                    self.step(dt)
+                    if lands and self.last_dt == dt:  # not halved to keep u > 0
+                        self._land_on(target)
                     steps += 1
                     now = _time.perf_counter()
-                    if (self.time >= next_snap or
-                            (snapshot_steps and self.step_count % snapshot_steps == 0)):
-                        self.write(snapshot_path.format(index=n_snap, step=self.step_count))
-                        n_snap += 1
-                        while next_snap <= self.time:
-                            next_snap += every
+                    scheduled = every is not None and self._output_time(t_end) == self.time
+                    if scheduled or (snapshot_steps and self.step_count % snapshot_steps == 0):
+                        self._write_output(snapshot_path, scheduled)
                     if checkpoint_path and ((checkpoint_steps and steps % checkpoint_steps == 0)
                                             or (checkpoint_wall
                                                 and now - last_chk > checkpoint_wall)):
                         self.checkpoint(checkpoint_path)
                         last_chk = now
+                    if steps == 1:
+                        first_step_end = now  # the first step compiles: left out of the pace
                     show = progress if progress is not None else (now - start > 5.0)
-                    if show and (now - last_print > 2.0):
+                    if show and (now - last_print > self.PROGRESS_EVERY):
                         last_print = now
-                        rate = steps / (now - start)
-                        left = (t_end - self.time) / max(self.last_dt, 1e-300) / rate
-                        print(f"gsph: step {self.step_count}  t = {self.time:.5g} / "
-                              f"{t_end:.5g}  dt = {self.last_dt:.3e}  {rate:.1f} steps/s  "
-                              f"~{left:.0f} s left", file=sys.stderr, flush=True)
+                        print(self._progress_line(t_end, steps - 1, now - first_step_end),
+                              file=sys.stderr, flush=True)
                 if guard.requested:
                     raise KeyboardInterrupt
             except (KeyboardInterrupt, Exception) as err:
@@ -788,6 +881,71 @@ class Simulation:
                 self._interrupt = None
                 self.wall_time = _time.perf_counter() - start
                 self.steps_taken = steps
+
+    #: A step that would end less than this fraction of the step limit short of an output
+    #: time (or t_end) is replaced by two halves of the time left (no sliver step).
+    SLIVER = 0.1
+    #: An output time within this fraction of ``snapshot_every`` of t_end (or of the
+    #: current time, at the start of a run) is taken as that time.
+    OUTPUT_TOL = 1e-9
+
+    def _start_schedule(self, every):
+        """Continue the output schedule of ``every`` (from an earlier run() or the
+        checkpoint restarted from), or start one at the current time; skip the output
+        times already past, and the current one if a snapshot of it was written."""
+        out = self._outputs
+        if out["every"] != every:
+            out.update(t0=self.time, every=every, next=0)
+        tol = self.OUTPUT_TOL * every
+        while True:
+            t = out["t0"] + out["next"] * every
+            if t > self.time + tol or (t >= self.time - tol
+                                       and out["last_time"] != self.time):
+                return
+            out["next"] += 1
+
+    def _output_time(self, t_end):
+        """The next output time t0 + k every of the schedule; one within ``OUTPUT_TOL``
+        every of the current time or of ``t_end`` is that time."""
+        out = self._outputs
+        t = out["t0"] + out["next"] * out["every"]
+        tol = self.OUTPUT_TOL * out["every"]
+        for near in (self.time, t_end):
+            if abs(t - near) <= tol:
+                return near
+        return t
+
+    def _dt_towards(self, target, limit):
+        """The next step towards time ``target`` within the step limit, and whether it
+        ends there: the time left if it fits, half of it if a full step would leave less
+        than ``SLIVER`` of one, else the limit."""
+        left = target - self.time
+        if left <= limit:
+            return left, True
+        if left < (1.0 + self.SLIVER) * limit:
+            return 0.5 * left, False
+        return limit, False
+
+    def _land_on(self, target):
+        """Set the time of the step just taken, shortened to end at ``target``, to
+        ``target`` exactly (time + dt can differ from it in the last bit)."""
+        self.time = target
+        self._history[-1] = (target,) + self._history[-1][1:]
+
+    def _write_output(self, pattern, scheduled):
+        """Write run()'s next snapshot, numbered by the outputs' index, with its output
+        attrs; advance the schedule when it is one of its output times."""
+        from .io import write
+
+        out = self._outputs
+        ds = self.snapshot()
+        ds.attrs["output_index"] = out["index"]
+        if scheduled:
+            ds.attrs.update(output_time=out["t0"] + out["next"] * out["every"],
+                            snapshot_every=out["every"])
+        write(ds, pattern.format(index=out["index"], step=self.step_count))
+        out.update(index=out["index"] + 1, last_time=self.time,
+                   next=out["next"] + scheduled)
 
     def _stop(self, err, checkpoint_path):
         """End :meth:`run` on an exception: checkpoint the last good state, then return
@@ -830,7 +988,7 @@ class Simulation:
         eth = float(np.sum(m * self.u))
         epot = 0.5 * float(np.sum(m * self._g_phi)) if self.gravity is not None else 0.0
         self._history.append((self.time, self.step_count, self.last_dt, float(m.sum()),
-                              mom, ekin, eth, ekin + eth + epot, epot))
+                              mom, ekin, eth, ekin + eth + epot, epot, self.E_radiated))
 
     def diagnostics(self):
         """Conserved quantities over time as an ``xarray.Dataset`` on dimension ``time``.
@@ -838,7 +996,9 @@ class Simulation:
         ``mass`` = sum m_i, ``momentum`` = sum m_i v_i, ``E_kin`` = sum m_i |v_i|^2 / 2,
         ``E_th`` = sum m_i u_i, with gravity ``E_pot`` = sum m_i phi_i / 2, and ``E_tot``
         their sum, in the scene's units (``units`` attributes); ``dt`` is the step that
-        ended at each time.
+        ended at each time. Cooling runs add ``E_radiated``, the energy the cooling has
+        taken out since the start (negative for net heating): ``E_tot + E_radiated`` is
+        conserved.
         """
         import xarray as xr
 
@@ -855,22 +1015,31 @@ class Simulation:
             coords={"time": t, "xyz": ["x", "y", "z"]})
         if self.gravity is not None:
             ds["E_pot"] = ("time", np.array([r[8] for r in h]))
+        if self.cooling is not None:
+            ds["E_radiated"] = ("time", np.array([r[9] for r in h]))
         kinds = {"step": ("dimensionless", "step number"),
                  "dt": ("time", "time step that ended here"),
                  "mass": ("mass", "total mass"), "momentum": ("momentum", "total momentum"),
                  "E_kin": ("energy", "kinetic energy"), "E_th": ("energy", "thermal energy"),
                  "E_tot": ("energy", "total energy"),
-                 "E_pot": ("energy", "gravitational potential energy 1/2 sum_i m_i phi_i")}
+                 "E_pot": ("energy", "gravitational potential energy 1/2 sum_i m_i phi_i"),
+                 "E_radiated": ("energy", "energy radiated by cooling since the start, "
+                                          "sum over steps of sum_i m_i (u_i before - after)")}
         for k, (kind, long_name) in kinds.items():
             if k not in ds:
                 continue
-            ds[k].attrs.update(long_name=long_name, units=self.units.unit_string(kind))
+            ds[k].attrs.update(long_name=long_name,
+                               units=self.units.unit_string(kind, self.dim))
         ds["time"].attrs.update(long_name="time", units=self.units.unit_string("time"))
         ds.attrs["unit_system"] = json.dumps(self.units.config())
         return ds
 
     def snapshot(self):
-        """The current particle state as an ``xarray.Dataset`` with dims ("particle", "xyz")."""
+        """The current particle state as an ``xarray.Dataset`` with dims ("particle", "xyz").
+
+        When the scene knows the mean molecular weight (``attrs["mu"]``), it also holds
+        ``temperature``, T = (gamma - 1) mu m_H u / k_B, in K.
+        """
         import xarray as xr
 
         from . import __version__
@@ -890,12 +1059,16 @@ class Simulation:
                    "box_lo": self.box.lo[:self.dim].tolist(),
                    "box_hi": self.box.hi[:self.dim].tolist(),
                    "box_size": float(np.max(self.box.length[:self.dim])),
+                   "box_kinds": self.box.kinds(),
                    "gamma": self.gamma, "scene": self.scene.name,
                    "kernel": repr(self._h_rule.kernel), "scheme": repr(self.hydro),
                    "physics": json.dumps(self.plan),
                    "gsph_version": __version__,
                    "unit_system": json.dumps(self.units.config()),
                    "time_units": self.units.unit_string("time", self.dim)})
+        if self.cooling is not None:
+            ds.attrs.update(E_radiated=self.E_radiated,
+                            E_radiated_units=self.units.unit_string("energy", self.dim))
         fields = dict(SNAPSHOT_FIELDS)
         if self.gravity is not None:
             ds["phi"] = ("particle", self._g_phi.copy())
@@ -907,4 +1080,13 @@ class Simulation:
         for name, (kind, long_name, description) in fields.items():
             ds[name].attrs.update(units=self.units.unit_string(kind, self.dim),
                                   long_name=long_name, description=description)
+        if self.scene.mu is not None:
+            from .thermo.cooling import K_B, M_H
+
+            ul, _, ut = self.units.cgs_factors()
+            mu = ds.attrs["mu"] = self.scene.mu
+            temp = (self.gamma - 1.0) * mu * M_H * self.u * (float(ul) / float(ut)) ** 2 / K_B
+            ds["temperature"] = ("particle", temp, {
+                "units": "K", "long_name": "temperature",
+                "description": "ideal-gas temperature (gamma - 1) mu m_H u / k_B"})
         return ds

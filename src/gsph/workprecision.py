@@ -14,8 +14,10 @@ import numpy as np
 
 from .compare import l1_errors
 from .hydro import Godunov, StandardSPH
+from .kernels import Gaussian
 
-__all__ = ["PROBLEMS", "SCHEMES", "study", "plot", "fitted_order", "time_to_reach",
+__all__ = ["PROBLEMS", "PROBLEMS_3D", "DEFAULT_PROBLEMS", "SCHEMES", "SCHEMES_3D",
+           "DEFAULT_SCHEMES", "study", "plot", "fitted_order", "time_to_reach",
            "sod_error", "tube_error", "wave_error", "sedov_error"]
 
 
@@ -67,7 +69,18 @@ PROBLEMS = {
                            label=r"p-ratio $10^{10}$ tube, L1($\rho$)"),
     "sedov_2d": dict(problem="sedov", kwargs={"dim": 2}, sizes=(24, 32, 48), t_end=0.1,
                      error="sedov_error", label=r"Sedov 2D, L1($\rho$), r < 1.2 R"),
+    "sedov_3d": dict(problem="sedov", kwargs={"dim": 3}, sizes=(16, 24, 32), t_end=0.05,
+                     error="sedov_error", label=r"Sedov 3D, L1($\rho$), r < 1.2 R"),
+
+    "simple_wave_3d": dict(problem="simple_wave", kwargs={"dim": 3}, sizes=(12, 16, 24),
+                           t_end=0.5, error="wave_error",
+                           label="plane simple wave in 3D, L1(v)/A, t = 0.5"),
 }
+
+#: The problems of the 3D study (``gsph bench work-precision --dim 3``); the others make
+#: the default study.
+PROBLEMS_3D = ("sedov_3d", "simple_wave_3d")
+DEFAULT_PROBLEMS = tuple(p for p in PROBLEMS if p not in PROBLEMS_3D)
 
 #: Schemes compared: standard SPH, and Godunov SPH over order, interpolation and solver.
 SCHEMES = {
@@ -79,7 +92,20 @@ SCHEMES = {
     "gsph2_cubic": Godunov(order=2, interpolation="cubic"),
     "gsph2_cubic_hllc": Godunov(order=2, interpolation="cubic", riemann="hllc"),
     "gsph2_cubic_two_shock": Godunov(order=2, interpolation="cubic", riemann="two_shock"),
+    "gsph2_cubic_q2.5": Godunov(kernel=Gaussian(q_max=2.5)),
+    "gsph2_cubic_q2": Godunov(kernel=Gaussian(q_max=2.0)),
+    "gsph2_cubic_eta0.8": Godunov(eta=0.8),
+    "gsph2_cubic_eta0.8_q2.5": Godunov(eta=0.8, kernel=Gaussian(q_max=2.5)),
 }
+
+#: The schemes of the 3D study: the default (``gsph2_cubic``), shorter kernel reach (the
+#: truncation q_max) and fewer neighbours (eta), the HLLC solver and first order; the
+#: neighbour count within the reach q_max sqrt2 eta (m/rho)^(1/3) is (4 pi/3) (sqrt2 q_max
+#: eta)^3: 320 for the default, 185 (q_max 2.5), 95 (q_max 2), 164 (eta 0.8), 95 (both).
+SCHEMES_3D = ("gsph2_cubic", "gsph2_cubic_q2.5", "gsph2_cubic_q2", "gsph2_cubic_eta0.8",
+              "gsph2_cubic_eta0.8_q2.5", "gsph2_cubic_hllc", "gsph1")
+#: The schemes of the default study: all but the kernel variants of the 3D study.
+DEFAULT_SCHEMES = tuple(s for s in SCHEMES if "_q2" not in s and "_eta" not in s)
 
 
 def _scheme_config(scheme, q_max):
@@ -96,7 +122,9 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
     Parameters
     ----------
     problems, schemes : list of str, optional
-        Keys of :data:`PROBLEMS` and :data:`SCHEMES` (default: all).
+        Keys of :data:`PROBLEMS` and :data:`SCHEMES` (default: :data:`DEFAULT_PROBLEMS`
+        and :data:`DEFAULT_SCHEMES`; the 3D study is :data:`PROBLEMS_3D` with
+        :data:`SCHEMES_3D`).
     sizes : dict, optional
         Resolution ladder per problem, overriding :data:`PROBLEMS`.
     threads : tuple of int
@@ -129,8 +157,8 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
 
     from . import ensemble, workprecision
 
-    problems = list(PROBLEMS) if problems is None else list(problems)
-    schemes = list(SCHEMES) if schemes is None else list(schemes)
+    problems = list(DEFAULT_PROBLEMS if problems is None else problems)
+    schemes = list(DEFAULT_SCHEMES if schemes is None else schemes)
     for key, table in (("problem", PROBLEMS), ("scheme", SCHEMES)):
         for name in problems if key == "problem" else schemes:
             if name not in table:

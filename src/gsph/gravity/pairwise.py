@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..units import check_option, has_units, option_config, option_from_config
+
 __all__ = ["Solver", "pair_factors"]
 
 _TWO_OVER_SQRT_PI = 2.0 / math.sqrt(math.pi)
@@ -147,29 +149,20 @@ def check_inputs(pos, mass, h, G, targets):
     return pos, fields["mass"], fields["h"] ** 2, G, targets
 
 
-def _positive_length(value):
-    """A softening: a positive finite float, or a Quantity kept for :meth:`Solver.bind`."""
-    quantity = hasattr(value, "unit") or hasattr(value, "units")
-    number = getattr(value, "value", None) if quantity else value
-    if (np.ndim(number) != 0 or isinstance(number, (bool, np.bool_))
-            or not isinstance(number, (int, float, np.integer, np.floating))
-            or not (math.isfinite(number) and number > 0)):
-        raise ValueError(f"softening must be a positive length (a number in code units or "
-                         f"a Quantity such as 0.1 * u.pc), got {value!r}")
-    return value if quantity else float(value)
-
-
 class Solver:
     """Interface of the gravity solvers: :meth:`compute`, :meth:`accelerations`, configs.
 
     Subclasses set ``kind``, implement ``_sum(pos, mass, h2, G, targets)`` returning
     (acc, phi, dphi_dh) for the target rows and ``_options()``, and take the keywords that
-    set how a :class:`gsph.Simulation` uses them: ``G``, the gravitational constant in code
-    units (None, the default: the scene's unit system's; G = 0 switches the force off,
-    e.g. to check that the gravity step leaves hydro untouched), and ``softening``, the
-    Gaussian width of every particle in code units (None, the default: each particle's
-    smoothing length, the kernel-convolved gravity of the formulation's §6; a number:
-    fixed softening), and ``dh_terms``: with the adaptive softening of a hydro run, add
+    set how a :class:`gsph.Simulation` uses them: ``G``, the gravitational constant (None,
+    the default: the scene's unit system's; G = 0 switches the force off, e.g. to check
+    that the gravity step leaves hydro untouched; else a Quantity such as
+    ``astropy.constants.G``), and ``softening``, the Gaussian width of every particle (None,
+    the default: each particle's smoothing length, the kernel-convolved gravity of the
+    formulation's §6; a length such as ``0.1 * u.pc``: fixed softening). Both are converted
+    to code units when the simulation binds the solver (:meth:`bind`); bare numbers are code
+    units, accepted only in the dimensionless system. ``dh_terms``: with the adaptive
+    softening of a hydro run, add
     the dh/dx force terms of :mod:`gsph.gravity.softening`, which conserve the energy as
     h changes (off by default: they deepen the well where a few particles clump at the
     centre of a collapse, which then runs away earlier; see :doc:`/gravity`).
@@ -179,23 +172,28 @@ class Solver:
     kind = None
 
     def __init__(self, G=None, softening=None, dh_terms=False):
-        self.G = None if G is None else _check_G(G)
-        self._softening_input = softening
-        self.softening = None if softening is None else _positive_length(softening)
+        self._options_given = {
+            "G": None if G is None else check_option(G, "G", (3, -1, -2), allow_zero=True),
+            "softening": None if softening is None else check_option(softening, "softening",
+                                                                     "length")}
+        # code-unit values as given, until bind() converts the Quantities
+        self.G, self.softening = (None if has_units(v) else v
+                                  for v in self._options_given.values())
         if dh_terms not in (True, False):
             raise ValueError(f"dh_terms must be True or False, got {dh_terms!r}")
-        if dh_terms and self.softening is not None:
+        if dh_terms and softening is not None:
             raise ValueError("dh_terms belong to the adaptive softening (softening=None); "
                              "a fixed softening has no dh/dx terms")
         self.dh_terms = bool(dh_terms)
 
     def bind(self, units):
-        """Express a softening given as a Quantity in the code units of ``units``
-        (:class:`gsph.UnitSystem`); :class:`gsph.Simulation` calls it at start-up."""
-        soft = self._softening_input
-        if hasattr(soft, "unit") or hasattr(soft, "units"):
-            self.softening = _positive_length(float(units.to_code(soft, "length",
-                                                                  name="softening")))
+        """Set ``G`` and ``softening`` in the code units of ``units`` (a
+        :class:`gsph.UnitSystem`; :class:`gsph.Simulation` calls it at start-up):
+        Quantities are converted, and a bare number beside particles with units is a
+        ValueError (G = 0 excepted)."""
+        given = self._options_given
+        self.G = units.option_to_code(given["G"], (3, -1, -2), "G")
+        self.softening = units.option_to_code(given["softening"], "length", "softening")
 
     def compute(self, pos, mass, h, G=1.0, targets=None, dphi_dh=False):
         """Accelerations and potentials (code units) of the particles ``targets``.
@@ -233,20 +231,20 @@ class Solver:
         return self.compute(pos, mass, h, G, targets)[0]
 
     def config(self):
-        """Options as a plain dict (for snapshots and checkpoints), with ``kind``."""
-        return dict(kind=self.kind, G=self.G, softening=self.softening,
-                    dh_terms=self.dh_terms, **self._options())
+        """Options as a plain dict (for snapshots and checkpoints), with ``kind``; G and
+        softening as given (Quantities as :func:`gsph.units.option_config` writes them)."""
+        given = {k: option_config(v) for k, v in self._options_given.items()}
+        return dict(kind=self.kind, **given, dh_terms=self.dh_terms, **self._options())
 
     @classmethod
     def from_config(cls, cfg):
         """Inverse of :meth:`config`."""
         if cfg.get("kind") != cls.kind:
             raise ValueError(f"not a {cls.kind!r} gravity config: {cfg!r}")
-        return cls(**{k: v for k, v in cfg.items() if k != "kind"})
+        return cls(**{k: option_from_config(v) for k, v in cfg.items() if k != "kind"})
 
     def __repr__(self):
-        opts = dict(self._options(), **{k: v for k, v in (("G", self.G),
-                                                          ("softening", self.softening),
+        opts = dict(self._options(), **{k: v for k, v in (*self._options_given.items(),
                                                           ("dh_terms", self.dh_terms or None))
                                          if v is not None})
         opts = ", ".join(f"{k}={v!r}" for k, v in opts.items())

@@ -180,6 +180,9 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
         for x in range(3):
             acc[a, x] = 0.0
         work[a] = 0.0
+    kfac = np.empty(h.shape[0])  # norm (2 h^2)^(-d/2): W(sqrt2 h) = kfac exp(-r^2 / 2h^2)
+    for a in prange(h.shape[0]):
+        kfac[a] = norm * (2.0 * (h[a] * h[a])) ** (-0.5 * dim)
     npair = pi.shape[0]
     g_out = np.empty((min(PAIR_CHUNK, npair), 3))
     w_out = np.empty(min(PAIR_CHUNK, npair))
@@ -188,18 +191,18 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
         for k in prange(c0, c1):
             q = k - c0
             g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
-                pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v,
-                dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, dim,
-                norm, q2, vel_drift)
+                pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
+                grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2,
+                vel_drift)
         scatter_pair_terms(c0, c1, pi, pj, owner, mass, g_out, w_out, acc, work)
 
 
 @numba.njit(cache=True, inline="always")
-def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt, hdt,
-               gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q2,
-               vel_drift):
+def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v, dt,
+               hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2, vel_drift):
     """P* G_ij (3 components) and P* v* e.G_ij of pair (i, j): the body of
-    :func:`pair_fluxes`."""
+    :func:`pair_fluxes` (``kfac``: the kernel factor norm (2 h^2)^(-d/2) of each
+    particle)."""
     # --- pair vector G_ij = -gi (x_i - x_j) (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
     d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
     r2 = rr * rr
@@ -207,10 +210,10 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, grad_rho, grad_p, grad_
     hj2 = h[j] * h[j]
     gi = 0.0
     if r2 < q2 * 2.0 * hi2:
-        gi = norm * (2.0 * hi2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hi2) / hi2
+        gi = kfac[i] * math.exp(-0.5 * r2 / hi2) / hi2
     gj = 0.0
     if r2 < q2 * 2.0 * hj2:
-        gj = norm * (2.0 * hj2) ** (-0.5 * dim) * math.exp(-0.5 * r2 / hj2) / hj2
+        gj = kfac[j] * math.exp(-0.5 * r2 / hj2) / hj2
     if gi == 0.0 and gj == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     ex = d0 / rr

@@ -36,18 +36,19 @@ SWITCHES = (None, "balsara")
 
 
 @numba.njit(cache=True, inline="always")
-def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta, dim, norm, q2):
+def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, q2):
     """(gw, Pi_ij) of pair (i, j): grad_i W_ij = -(x_i - x_j) gw (the kernel average of
-    Monaghan 1992 eq. 3.3) and the viscosity of Monaghan (1997) eq. 4.7."""
+    Monaghan 1992 eq. 3.3; ``kfac`` = norm h^-d of each particle) and the viscosity of
+    Monaghan (1997) eq. 4.7."""
     r2 = rr * rr
     # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
     gw = 0.0
     hi2 = h[i] * h[i]
     if r2 < q2 * hi2:
-        gw += norm * h[i] ** (-dim) * math.exp(-r2 / hi2) / hi2
+        gw += kfac[i] * math.exp(-r2 / hi2) / hi2
     hj2 = h[j] * h[j]
     if r2 < q2 * hj2:
-        gw += norm * h[j] ** (-dim) * math.exp(-r2 / hj2) / hj2
+        gw += kfac[j] * math.exp(-r2 / hj2) / hj2
     w_ij = ((vel[i, 0] - vel[j, 0]) * d0 + (vel[i, 1] - vel[j, 1]) * d1
             + (vel[i, 2] - vel[j, 2]) * d2) / rr
     visc = 0.0
@@ -72,6 +73,9 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
     the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`, ``hdt`` =
     dt/2), which conserves the angular momentum."""
     q2 = q_max * q_max
+    kfac = np.empty(h.shape[0])
+    for a in prange(h.shape[0]):
+        kfac[a] = norm * h[a] ** (-dim)
     for a in prange(n_rows):
         for x in range(3):
             acc[a, x] = 0.0
@@ -85,8 +89,8 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
             i = pi[k]
             j = pj[k]
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
-            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta,
-                                          dim, norm, q2)
+            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
+                                          beta, q2)
             f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
             ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
             q = k - c0
@@ -106,6 +110,9 @@ def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta
     update's du = -dt W - v*.dv it gives the standard energy equation (Monaghan 1992, eq.
     3.5) and conserves total energy to round-off."""
     q2 = q_max * q_max
+    kfac = np.empty(h.shape[0])
+    for a in prange(h.shape[0]):
+        kfac[a] = norm * h[a] ** (-dim)
     for a in prange(n_rows):
         work[a] = 0.0
     npair = pi.shape[0]
@@ -118,8 +125,8 @@ def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta
             i = pi[k]
             j = pj[k]
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
-            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, alpha, beta,
-                                          dim, norm, q2)
+            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
+                                          beta, q2)
             half_visc = 0.5 * visc
             ai = p[i] / (rho[i] * rho[i]) + half_visc
             aj = p[j] / (rho[j] * rho[j]) + half_visc

@@ -1,9 +1,14 @@
 """Bit-exact checkpoints: the full state of a Simulation in one HDF5 file.
 
 Particles are stored at full float64 precision together with time, step, the last step,
-the diagnostics history, the scene (box, equation of state, reference solution), the
-scheme's and physics modules' options, species abundances and the unit system, so that ``Simulation.restart`` continues exactly
+the diagnostics history, the scene (box, equation of state, mean molecular weight,
+reference solution), the scheme's and physics modules' options, species abundances and the
+unit system, so that ``Simulation.restart`` continues exactly
 where the run stopped: N steps + restart + N steps end bitwise identical to 2N steps.
+The metadata also hold the output schedule of ``run(snapshot_every=...)`` (``outputs``:
+next snapshot index, time of the last snapshot, t0, every and the next k) and, for
+cooling runs, the energy radiated (``E_radiated``, also ``history/E_radiated``); files
+without them restart with no schedule and E_radiated counted from the restart.
 Writes are atomic (temporary file, then rename) and refuse a write-protected file unless
 ``overwrite=True``.
 
@@ -39,11 +44,14 @@ def write_checkpoint(sim, path, overwrite=False):
 
     meta = {"format": FORMAT, "gsph_version": __version__, "time": sim.time,
             "step_count": sim.step_count, "last_dt": sim.last_dt,
-            "scene": {"name": sim.scene.name, "gamma": sim.gamma, "dim": sim.dim,
+            "scene": {"name": sim.scene.name, "gamma": sim.gamma, "mu": sim.scene.mu,
+                      "dim": sim.dim,
                       "box": sim.box.config(), "reference": sim.scene.reference,
                       "t_end": sim.scene.t_end},
             "hydro": None if sim.hydro is None else sim.hydro.config(),
-            "units": sim.units.config()}
+            "units": sim.units.config(), "outputs": dict(sim._outputs)}
+    if sim.cooling is not None:
+        meta["E_radiated"] = sim.E_radiated
     for name in ("gravity", "cooling", "chemistry"):
         module = getattr(sim, name)
         meta[name] = None if module is None else module.config()
@@ -61,6 +69,8 @@ def write_checkpoint(sim, path, overwrite=False):
         create_dataset(hist, "scalars", [[r[0], r[1], r[2], r[3], r[5], r[6], r[7], r[8]]
                                          for r in rows])
         create_dataset(hist, "momentum", [r[4] for r in rows])
+        if sim.cooling is not None:
+            create_dataset(hist, "E_radiated", [r[9] for r in rows])
 
 
 def read_checkpoint(path):
@@ -80,13 +90,15 @@ def read_checkpoint(path):
         state = {name: read_dataset(f["state"], name, path) for name in names}
         scal = read_dataset(f, "history/scalars", path)
         mom = read_dataset(f, "history/momentum", path)
+        rad = read_dataset(f, "history/E_radiated", path) if "E_radiated" in f["history"] \
+            else np.zeros(len(scal))
     _check_state(state, path)
     if len(scal) and (scal.shape[1:] != (8,) or mom.shape != (len(scal), 3)
-                      or not np.all(np.isfinite(scal[:, 1]))):
-        raise ValueError(f"{path}: the history datasets are invalid (shapes {scal.shape} and "
-                         f"{mom.shape}, or a non-finite step number)")
-    history = [(r[0], int(r[1]), r[2], r[3], m, r[4], r[5], r[6], r[7])
-               for r, m in zip(scal, mom)]
+                      or rad.shape != (len(scal),) or not np.all(np.isfinite(scal[:, 1]))):
+        raise ValueError(f"{path}: the history datasets are invalid (shapes {scal.shape}, "
+                         f"{mom.shape} and {rad.shape}, or a non-finite step number)")
+    history = [(r[0], int(r[1]), r[2], r[3], m, r[4], r[5], r[6], r[7], e)
+               for r, m, e in zip(scal, mom, rad)]
     return meta, state, history
 
 
@@ -128,7 +140,36 @@ def _meta(f, path):
     n = meta["step_count"]
     if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 0:
         raise ValueError(f"{path}: checkpoint step_count = {n!r}; it must be an integer >= 0")
+    _check_outputs(meta, path)
     return meta
+
+
+def _is_number(val):
+    """A finite real number, not a bool."""
+    return isinstance(val, numbers.Real) and not isinstance(val, bool) and np.isfinite(val)
+
+
+def _check_outputs(meta, path):
+    """Refuse an invalid ``E_radiated`` or output schedule (see the module docstring)."""
+    if "E_radiated" in meta and not _is_number(meta["E_radiated"]):
+        raise ValueError(f"{path}: checkpoint E_radiated = {meta['E_radiated']!r}; it must "
+                         "be a finite number")
+    out = meta.get("outputs", {})
+    if not (isinstance(out, dict) and _valid_schedule(out)):
+        raise ValueError(f"{path}: checkpoint outputs = {out!r}; expected non-negative "
+                         "integers index and next, and finite last_time, t0 and every (or "
+                         "null; every > 0)")
+
+
+def _valid_schedule(out):
+    """Whether ``out`` holds only valid output-schedule entries."""
+    counts = [out.get(k, 0) for k in ("index", "next")]
+    last, t0, every = (out.get(k) for k in ("last_time", "t0", "every"))
+    return (set(out) <= {"index", "last_time", "t0", "every", "next"}
+            and all(isinstance(c, numbers.Integral) and not isinstance(c, bool) and c >= 0
+                    for c in counts)
+            and all(t is None or _is_number(t) for t in (last, t0, every))
+            and (t0 is None) == (every is None) and (every is None or every > 0))
 
 
 def _check_state(state, path):

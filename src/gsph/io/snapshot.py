@@ -33,9 +33,11 @@ _FIELDS = {
     "GaussianWidth": ("h", "length"),
 }
 
-#: Fields present only in runs that call for them: self-gravity's potential, and one
-#: dataset per chemical species (snapshot variable ``x_<name>`` <-> ``Abundance_<name>``).
-_OPTIONAL = {"Potential": ("phi", "specific_energy")}
+#: Fields present only in runs that call for them: self-gravity's potential, the
+#: temperature (when the mean molecular weight is known), and one dataset per chemical
+#: species (snapshot variable ``x_<name>`` <-> ``Abundance_<name>``).
+_OPTIONAL = {"Potential": ("phi", "specific_energy"),
+             "Temperature": ("temperature", "temperature")}
 _SPECIES_PREFIX = ("x_", "Abundance_")
 
 #: Where the SHA-256 of all the file's other attributes is stored (object, attribute).
@@ -48,6 +50,19 @@ def _optional_fields(names):
     out += [(_SPECIES_PREFIX[1] + v[len(_SPECIES_PREFIX[0]):], v, "dimensionless")
             for v in names if v.startswith(_SPECIES_PREFIX[0])]
     return out
+
+
+def _exponents(kind, dim):
+    """The SWIFT unit exponents (U_L, U_M, U_t, U_I, U_T) of quantity ``kind``."""
+    if kind == "temperature":
+        return 0.0, 0.0, 0.0, 0.0, 1.0
+    return tuple(float(e) for e in QUANTITY_EXPONENTS(kind, dim)) + (0.0, 0.0)
+
+
+def _code(f):
+    """The ``/Header`` ``Code`` of open HDF5 file ``f`` as text ('' when there is none)."""
+    code = f["Header"].attrs.get("Code", b"") if "Header" in f else b""
+    return code.decode() if isinstance(code, bytes) else str(code)
 
 
 def _variable(dataset):
@@ -94,13 +109,9 @@ def write(ds, path, overwrite=False):
             part = f.create_group("PartType0")
             fields = [(d, var, kind) for d, (var, kind) in _FIELDS.items()]
             for name, var, kind in fields + _optional_fields(list(ds.data_vars)):
-                el, em, et = QUANTITY_EXPONENTS(kind, dim)
                 d = create_dataset(part, name, ds[var].values)
-                d.attrs["U_L exponent"] = float(el)
-                d.attrs["U_M exponent"] = float(em)
-                d.attrs["U_t exponent"] = float(et)
-                d.attrs["U_I exponent"] = 0.0
-                d.attrs["U_T exponent"] = 0.0
+                for key, e in zip(("U_L", "U_M", "U_t", "U_I", "U_T"), _exponents(kind, dim)):
+                    d.attrs[f"{key} exponent"] = e
                 for key in ("units", "long_name", "description"):
                     d.attrs[key] = ds[var].attrs[key]
             d = create_dataset(part, "SmoothingLength", CUBIC_EQUIVALENT * ds["h"].values)
@@ -124,8 +135,7 @@ def read(path):
 
     path = os.fsdecode(path)
     with h5py.File(path, "r") as f:
-        code = f["Header"].attrs.get("Code", b"") if "Header" in f else b""
-        if (code.decode() if isinstance(code, bytes) else code) != "gsph":
+        if _code(f) != "gsph":
             raise ValueError(f"{path} is not a gsph snapshot (Header/Code is not 'gsph')")
         part = f["PartType0"]
         data = {}
@@ -182,9 +192,8 @@ def check(path):
             return problems + ["missing /Header"]
         hdr = f["Header"].attrs
         problems += [f"/Header lacks {k!r}" for k in _HEADER_KEYS if k not in hdr]
-        code = hdr.get("Code", b"")
-        if (code.decode() if isinstance(code, bytes) else code) != "gsph":
-            problems.append(f"/Header Code is {code!r}, expected 'gsph'")
+        if _code(f) != "gsph":
+            problems.append(f"/Header Code is {_code(f)!r}, expected 'gsph'")
         if "BoxSize" in hdr and np.ndim(hdr["BoxSize"]) != 0:
             problems.append("/Header BoxSize must be one value, not a vector")
         if "Units" not in f:
@@ -232,27 +241,20 @@ def check(path):
 
 
 def yt_load(path, **kwargs):
-    """Open a 3D gsph-HDF5 snapshot in yt (Gadget HDF5 frontend) with the file's units,
-    the cubic-spline-equivalent smoothing length and the simulation's bounding box.
+    """Open a 3D gsph-HDF5 snapshot in yt: ``yt.load(path, **kwargs)`` with gsph's own
+    frontend (:mod:`gsph.io.yt_frontend`), which takes the box, its periodicity, the
+    units, gamma, mu and the kernel from the file.
 
-    Extra keyword arguments go to ``yt.load``. Needs ``pip install 'gsph[yt]'``.
+    Needs ``pip install 'gsph[yt]'``; a ValueError for an invalid file or a snapshot that
+    is not 3D.
     """
     try:
         import yt
     except ImportError as err:  # pragma: no cover - depends on the environment
         raise ImportError("yt_load needs yt: pip install 'gsph[yt]'") from err
-    problems = check(path)
-    if problems:
-        raise ValueError(f"{path} is not a valid gsph snapshot: " + "; ".join(problems))
-    with h5py.File(path, "r") as f:
-        attrs = json.loads(f["gsph"].attrs["attrs"])
-        ul, um, ut = (float(np.ravel(f["Units"].attrs[k])[0]) for k in _UNIT_KEYS[:3])
-    if int(attrs["dim"]) != 3:
-        raise ValueError(f"{path} is a {attrs['dim']}D snapshot; yt treats SPH particles as 3D "
-                         "(its density units would be wrong): use gsph.io.read instead")
-    bbox = np.column_stack([attrs["box_lo"], attrs["box_hi"]])
-    kwargs.setdefault("unit_base", {"UnitLength_in_cm": ul, "UnitMass_in_g": um,
-                                    "UnitVelocity_in_cm_per_s": ul / ut})
-    kwargs.setdefault("bounding_box", bbox)
-    kwargs.setdefault("kernel_name", "cubic")
+    from .yt_frontend import GsphHDF5Dataset  # registered also without the entry point
+
+    path = os.fspath(path)
+    if not GsphHDF5Dataset._is_valid(path):
+        raise ValueError(f"{path} is not a gsph snapshot: " + "; ".join(check(path)))
     return yt.load(path, **kwargs)

@@ -14,6 +14,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import hot_loop
+from ..units import kelvin
 from . import _stiff
 from .cooling import K_B, M_H, SourceTerm, _check_arrays, _positive, model_from_config
 
@@ -180,9 +181,10 @@ class Network(SourceTerm):
         self.closure = closure
         self.atol = _positive(atol, "atol")
 
-    def setup(self, units, gamma):
-        """Bind to a unit system (:class:`gsph.UnitSystem`) and adiabatic index."""
-        self._bind(units, gamma)
+    def setup(self, units, gamma, dim=3):
+        """Bind to a unit system (:class:`gsph.UnitSystem`), adiabatic index and the
+        dimension of the density (:class:`gsph.Simulation` calls it at start-up)."""
+        self._bind(units, gamma, dim)
 
     def initial(self, rho, u):
         """A default initial state, (N, n_species) float64."""
@@ -248,8 +250,9 @@ class HydrogenIonisation(Network):
 
     Parameters
     ----------
-    temperature : float, optional
-        Fixed temperature (K) for the rates instead of T(u, x).
+    temperature : float or Quantity, optional
+        Fixed temperature for the rates instead of T(u, x): a Quantity (``2e4 * u.K``) or
+        a number in K.
     x_e_min : float
         Electron fraction floor in n_e.
     rtol, atol, max_substeps
@@ -267,12 +270,12 @@ class HydrogenIonisation(Network):
 
     def __init__(self, temperature=None, x_e_min=1e-8, rtol=1e-6, atol=1e-12,
                  max_substeps=100000):
-        self.temperature = None if temperature is None else _positive(temperature, "temperature")
+        self.temperature = None if temperature is None else kelvin(temperature, "temperature")
         self.x_e_min = _positive(x_e_min, "x_e_min")
         super().__init__(("HI", "HII"), _hydrogen_rate, closure="HI", rtol=rtol, atol=atol,
                          max_substeps=max_substeps)
 
-    def _rate_params(self, units, gamma):
+    def _rate_params(self, units, gamma, dim):
         ul, um, ut = _stiff.cgs_factors(units, "HydrogenIonisation")
         t_per_u = (gamma - 1.0) * M_H * (ul / ut) ** 2 / K_B
         return (um / ul**3 / M_H, t_per_u, ut, self.temperature or 0.0, self.x_e_min)

@@ -6,19 +6,28 @@ returning du/dt in code units and integrates it with the stiff-safe substepping 
 ``gsph.thermo._stiff`` (error-controlled, in ln u so u stays positive). The built-in
 models are subclasses: :class:`PowerLaw` and :class:`ConstantCoolingTime` replace the
 integrator by their exact solution; :class:`KoyamaInutsuka2002` is the ISM
-heating/cooling function. A floor (``u_floor`` in code units and/or ``T_floor`` in K)
-bounds u from below for any step; without one, a particle that would radiate all its
-energy within the step (u <= 0 exactly for a power law with beta < 1, u < 1e-150 for any
-rate) is an error, as is a rate that raises or is not finite.
+heating/cooling function. A floor (``u_floor``, a specific energy, and/or ``T_floor``, a
+temperature) bounds u from below for any step; without one, a particle that would radiate
+all its energy within the step (u <= 0 exactly for a power law with beta < 1, u < 1e-150
+for any rate) is an error, as is a rate that raises or is not finite.
+
+Options with a dimension (``tau``, ``A``, ``u_floor``) take an astropy Quantity or unyt
+quantity in any compatible unit, converted when the model is bound to the simulation's
+:class:`gsph.UnitSystem` (:meth:`Cooling.setup`); a bare number is a code-unit value in
+the dimensionless system and an error beside particles with units (zero excepted).
+Temperatures are a Quantity or a number in K.
 """
 import math
 
 import astropy.constants as const
+import astropy.units as un
 import numba
 import numpy as np
 from numba import prange
 
 from .._jit import hot_loop
+from ..units import (_astropy, check_option, has_units, kelvin, option_config,
+                     option_from_config)
 from . import _stiff
 
 __all__ = ["Cooling", "PowerLaw", "ConstantCoolingTime", "KoyamaInutsuka2002",
@@ -150,14 +159,16 @@ class SourceTerm:
         self.substeps = 0
         self._params = None
 
-    def _bind(self, units, gamma):
+    def _bind(self, units, gamma, dim):
         self.gamma = _positive(gamma, "gamma")
         if gamma <= 1.0:
             raise ValueError(f"gamma must exceed 1, got {gamma}")
-        self._params = np.asarray(self._rate_params(units, gamma), dtype=np.float64)
+        if dim not in (1, 2, 3):
+            raise ValueError(f"dim must be 1, 2 or 3, got {dim!r}")
+        self._params = np.asarray(self._rate_params(units, gamma, dim), dtype=np.float64)
 
-    def _rate_params(self, units, gamma):
-        """The params array the rate receives."""
+    def _rate_params(self, units, gamma, dim):
+        """The params array the rate receives (code units of ``units``)."""
         return self.params
 
     def _ready(self):
@@ -184,12 +195,13 @@ class SourceTerm:
         raise SourceTermError(msg + more)
 
     def _config(self, **options):
-        """The model, its arguments (with a user rate's fingerprint) and ``options``."""
+        """The model, its arguments (with a user rate's fingerprint) and ``options``,
+        Quantities as :func:`gsph.units.option_config` writes them."""
         model, kwargs = self._model()
         if "rate" in kwargs:
             kwargs.update(rate=_stiff.function_ref(self.rate),
                           rate_sha256=_stiff.fingerprint(self.rate))
-        return {"model": model, **kwargs, **options}
+        return {"model": model, **{k: option_config(v) for k, v in {**kwargs, **options}.items()}}
 
 
 class Cooling(SourceTerm):
@@ -202,14 +214,16 @@ class Cooling(SourceTerm):
         ``abundances`` a 1D float64 array (empty without chemistry), ``params`` a 1D float64
         array. Defined anywhere (module, script, test file).
     params : sequence of float
-        Passed to ``rate`` as a float64 array.
-    u_floor : float
-        Lowest specific energy (code units), >= 0; a positive floor is at least 1e-150
-        (``gsph.thermo._stiff.U_MIN``). Without a floor, a particle that would radiate all
-        its energy within a step raises :class:`SourceTermError`.
-    T_floor : float, optional
-        Lowest temperature (K), converted in :meth:`setup` with u = k_B T / ((gamma-1) mu m_H);
-        needs ``mu`` and a physical unit system. The floor is the larger of the two.
+        Passed to ``rate`` as a float64 array (code units, like the rate itself).
+    u_floor : float or Quantity
+        Lowest specific energy (e.g. ``1 * u.km**2 / u.s**2``; a number is in code units),
+        >= 0; a positive floor is at least 1e-150 code units (``gsph.thermo._stiff.U_MIN``).
+        Without a floor, a particle that would radiate all its energy within a step raises
+        :class:`SourceTermError`.
+    T_floor : float or Quantity, optional
+        Lowest temperature (a number is in K), converted in :meth:`setup` with
+        u = k_B T / ((gamma-1) mu m_H); needs ``mu`` and a physical unit system. The floor
+        is the larger of the two.
     mu : float, optional
         Mean molecular weight for ``T_floor``.
     limit_dt : bool
@@ -250,8 +264,8 @@ class Cooling(SourceTerm):
     def __init__(self, rate, params=(), u_floor=0.0, T_floor=None, mu=None, limit_dt=False,
                  dt_factor=0.3, rtol=1e-5, max_substeps=100000):
         self._init_hook(rate, _stiff.COOLING_SIG, "cooling", params, rtol, max_substeps)
-        self.u_floor = _positive(u_floor, "u_floor", allow_zero=True)
-        self.T_floor = None if T_floor is None else _positive(T_floor, "T_floor", allow_zero=True)
+        self.u_floor = check_option(u_floor, "u_floor", "specific_energy", allow_zero=True)
+        self.T_floor = None if T_floor is None else kelvin(T_floor, "T_floor", allow_zero=True)
         self.mu = None if mu is None else _positive(mu, "mu")
         if self.T_floor is not None and self.mu is None:
             raise ValueError("T_floor needs the mean molecular weight mu")
@@ -259,10 +273,12 @@ class Cooling(SourceTerm):
         self.dt_factor = _positive(dt_factor, "dt_factor")
 
     # --- set-up -------------------------------------------------------------------------
-    def setup(self, units, gamma):
-        """Bind to a unit system (:class:`gsph.UnitSystem`) and adiabatic index."""
-        self._bind(units, gamma)
-        floor = self.u_floor
+    def setup(self, units, gamma, dim=3):
+        """Bind to a unit system (:class:`gsph.UnitSystem`), adiabatic index and the
+        dimension of the density (:class:`gsph.Simulation` calls it at start-up): the
+        options with units are converted to code units here."""
+        self._bind(units, gamma, dim)
+        floor = units.option_to_code(self.u_floor, "specific_energy", "u_floor")
         if self.T_floor is not None:
             ul, _, ut = _stiff.cgs_factors(units, "T_floor")
             u_t = K_B * self.T_floor / ((gamma - 1.0) * self.mu * M_H) / (ul / ut) ** 2
@@ -312,13 +328,13 @@ class Cooling(SourceTerm):
     def __repr__(self):
         model, kwargs = self._model()
         args = ", ".join(f"{k}={v!r}" for k, v in kwargs.items())
-        floor = f", u_floor={self.u_floor!r}" if self.u_floor else ""
+        floor = f", u_floor={self.u_floor!r}" if has_units(self.u_floor) or self.u_floor else ""
         floor += f", T_floor={self.T_floor!r}" if self.T_floor is not None else ""
         return f"{model}({args}{floor})"
 
 
 class PowerLaw(Cooling):
-    """Power-law cooling du/dt = -A rho^alpha u^beta (code units), integrated exactly.
+    """Power-law cooling du/dt = -A rho^alpha u^beta, integrated exactly.
 
     With alpha = 1 this is n^2 Lambda(T) / rho for Lambda proportional to T^beta. The
     isochoric solution u(t) = u0 [1 + (beta-1) A rho^alpha u0^(beta-1) t]^(1/(1-beta))
@@ -328,8 +344,10 @@ class PowerLaw(Cooling):
 
     Parameters
     ----------
-    A : float
-        Coefficient (code units of u^(1-beta) rho^(-alpha) / time), >= 0.
+    A : float or Quantity
+        Coefficient, >= 0, of unit u^(1-beta) rho^(-alpha) / time, e.g.
+        ``(u.cm**2 / u.s**2)**0.5 * u.cm**3 / u.g / u.s`` for beta = 1/2, alpha = 1 (rho
+        is the scene's density, mass per length^dim); a number is in code units.
     beta : float
         Exponent of u.
     alpha : float
@@ -351,22 +369,32 @@ class PowerLaw(Cooling):
     _method = EXACT_POWER_LAW
 
     def __init__(self, A, beta, alpha=1.0, **kwargs):
-        self.A = _positive(A, "A", allow_zero=True)
+        self.A = check_option(A, "A", None, allow_zero=True)
         self.beta = _finite(beta, "beta")
         self.alpha = _finite(alpha, "alpha")
-        super().__init__(_power_law_rate, params=(self.A, self.alpha, self.beta), **kwargs)
+        super().__init__(_power_law_rate, **kwargs)
+
+    def _rate_params(self, units, gamma, dim):
+        return (self._coefficient(units, dim), self.alpha, self.beta)
+
+    def _coefficient(self, units, dim):
+        """A in code units: (L, M, T) exponents of u^(1-beta) rho^(-alpha) / time."""
+        b = 1.0 - self.beta
+        kind = (2.0 * b + dim * self.alpha, -self.alpha, -2.0 * b - 1.0)
+        return units.option_to_code(self.A, kind, "A", dim)
 
     def _model(self):
         return "PowerLaw", {"A": self.A, "beta": self.beta, "alpha": self.alpha}
 
 
 class ConstantCoolingTime(PowerLaw):
-    """du/dt = -u / tau (code units), integrated exactly: u(t + dt) = u exp(-dt / tau).
+    """du/dt = -u / tau, integrated exactly: u(t + dt) = u exp(-dt / tau).
 
     Parameters
     ----------
-    tau : float
-        Cooling time (code units), > 0.
+    tau : float or Quantity
+        Cooling time, > 0: a Quantity (``2 * u.Myr``) in any unit of time, or a number in
+        code units (dimensionless scenes only).
     **kwargs
         Floor and time-step options of :class:`Cooling`.
 
@@ -379,11 +407,19 @@ class ConstantCoolingTime(PowerLaw):
     >>> cool.apply(np.ones(1), u, np.zeros((1, 0)), 0.0, 2.0)
     >>> bool(u[0] == np.exp(-1.0))
     True
+    >>> import astropy.units as un
+    >>> cool = ConstantCoolingTime(tau=2 * un.kyr)
+    >>> cool.setup(gsph.UnitSystem(length=un.pc, mass=un.Msun, time=un.Myr), 5 / 3)
+    >>> float(cool._params[0])  # 1 / tau in 1/Myr
+    500.0
     """
 
     def __init__(self, tau, **kwargs):
-        self.tau = _positive(tau, "tau")
+        self.tau = check_option(tau, "tau", "time")
         super().__init__(A=1.0 / self.tau, beta=1.0, alpha=0.0, **kwargs)
+
+    def _coefficient(self, units, dim):
+        return 1.0 / units.option_to_code(self.tau, "time", "tau")
 
     def _model(self):
         return "ConstantCoolingTime", {"tau": self.tau}
@@ -421,7 +457,7 @@ class KoyamaInutsuka2002(Cooling):
     def __init__(self, mu=1.27, **kwargs):
         super().__init__(_ki_rate, mu=mu, **kwargs)
 
-    def _rate_params(self, units, gamma):
+    def _rate_params(self, units, gamma, dim):
         ul, um, ut = _stiff.cgs_factors(units, "KoyamaInutsuka2002")
         uv2 = (ul / ut) ** 2
         return (self.mu, gamma, um / ul**3, uv2, ut / uv2)
@@ -452,7 +488,7 @@ def model_from_config(cfg, models, generic, what):
     """Rebuild a source-term model from ``cfg``: ``models`` maps the names in
     ``cfg["model"]`` to classes; the ``generic`` class takes a user rate, stored as
     "module:qualname" with its fingerprint "rate_sha256" and looked up here."""
-    cfg = dict(cfg)
+    cfg = {k: option_from_config(v) for k, v in cfg.items()}
     try:
         cls = models[cfg.pop("model")]
     except KeyError:
@@ -465,11 +501,13 @@ def model_from_config(cfg, models, generic, what):
 
 
 def _finite(value, name):
-    """``value`` as a finite float; TypeError for a Quantity, a bool or a non-number."""
-    if hasattr(value, "unit") or hasattr(value, "units"):
-        raise TypeError(f"{name} takes a plain number (code units; kelvin for temperatures), "
-                        f"got the Quantity {value!r}: convert it, e.g. "
-                        f"{name}=q.to_value(units.unit('time')) for a time q")
+    """``value`` as a finite float (a dimensionless Quantity included); TypeError for a
+    Quantity with a dimension, a bool or a non-number."""
+    if has_units(value):
+        q = _astropy(value)
+        if q.unit.physical_type != "dimensionless" or not q.isscalar:
+            raise TypeError(f"{name} is a plain (dimensionless) number, got {value!r}")
+        value = q.to_value(un.dimensionless_unscaled)
     if isinstance(value, (bool, np.bool_, str, bytes)):
         raise TypeError(f"{name} must be a real number, got {value!r}")
     try:

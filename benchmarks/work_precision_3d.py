@@ -1,0 +1,44 @@
+"""The 3D work-precision study: error against wall time for the kernel's reach (q_max),
+the neighbour number (eta), the Riemann solver and the order, on Sedov 3D (radial density
+L1 against the similarity solution) and a plane simple wave in a 3D periodic box (L1(v)/A
+against the exact solution by characteristics).
+
+Runs :func:`gsph.workprecision.study` over :data:`~gsph.workprecision.PROBLEMS_3D` and
+:data:`~gsph.workprecision.SCHEMES_3D` (1 Numba thread, median of ``REPEATS``) and writes
+docs/benchmarks/work_precision_3d.nc, work_precision_3d.json (per problem and scheme the
+neighbours, error and wall time at each N, and the wall-time ratio to the default at the
+largest N) and work_precision_3d_<problem>.png. Run on demand on a quiet machine:
+``python benchmarks/work_precision_3d.py``.
+"""
+import json
+from pathlib import Path
+
+from gsph import workprecision as wp
+
+OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks"
+REPEATS = 1
+
+
+def main():
+    OUT.mkdir(parents=True, exist_ok=True)
+    ds = wp.study(wp.PROBLEMS_3D, wp.SCHEMES_3D, threads=(1,), repeats=REPEATS,
+                  output_dir="/tmp/gsph-work-precision-3d")
+    ds.to_netcdf(OUT / "work_precision_3d.nc")
+    summary = {"repeats": REPEATS}
+    for prob in wp.PROBLEMS_3D:
+        rows = {}
+        for scheme in wp.SCHEMES_3D:
+            n, npart, wall, err = wp._curve(ds, prob, scheme, 1)
+            rows[scheme] = {"n": n.tolist(), "wall_time": wall.tolist(), "error": err.tolist(),
+                            "order": wp.fitted_order(npart, err, 3)}
+        base = rows["gsph2_cubic"]["wall_time"][-1]
+        for row in rows.values():
+            row["wall_ratio_to_default_at_largest_n"] = row["wall_time"][-1] / base
+        summary[prob] = rows
+        wp.plot(ds, prob, OUT / f"work_precision_3d_{prob}.png", threads=1)
+    (OUT / "work_precision_3d.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(json.dumps(summary, indent=1))
+
+
+if __name__ == "__main__":
+    main()
