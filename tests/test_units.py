@@ -108,7 +108,8 @@ def test_temperature_input():
     us = UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
     p = gsph.Particles(pos=[1.0, 2.0] * u.pc, mass=[1.0, 1.0] * u.Msun,
                        temperature=[10.0, 100.0] * u.K, mu=2.33, gamma=5 / 3, units=us)
-    expected = (const.k_B * 10 * u.K / (2 / 3 * 2.33 * const.m_p)).to(u.km**2 / u.s**2)
+    m_h = 1.6735575e-24 * u.g  # the hydrogen atom mass
+    expected = (const.k_B * 10 * u.K / (2 / 3 * 2.33 * m_h)).to(u.km**2 / u.s**2)
     assert p.u[0].to(u.km**2 / u.s**2).value == pytest.approx(expected.value, rel=1e-12)
     assert float(p.u[1] / p.u[0]) == pytest.approx(10.0, rel=1e-12)
     with pytest.raises(ValueError, match="needs mu"):

@@ -101,7 +101,8 @@ class Particles:
         ``temperature``.
     temperature : Quantity, optional
         Gas temperature (> 0, in K); needs ``mu`` and ``gamma``: u = k_B T / ((gamma - 1)
-        mu m_p), with m_p the proton mass.
+        mu m_H), with m_H the hydrogen atom mass (:data:`gsph.thermo.cooling.M_H`, as the
+        snapshots' temperature and the cooling models use).
     mu : float, optional
         Mean molecular weight (e.g. 2.33 for molecular gas, 0.6 for ionised gas); kept as
         ``mu`` (also with ``u``), so that snapshots get a temperature. Needs a unit system
@@ -181,6 +182,8 @@ class Particles:
         import astropy.constants as const
         import astropy.units as au
 
+        from .thermo.cooling import M_H
+
         if mu is None or gamma is None:
             raise ValueError("temperature needs mu (mean molecular weight) and gamma")
         if not (float(mu) > 0 and float(gamma) > 1):
@@ -194,7 +197,7 @@ class Particles:
             bad = ~(np.isfinite(np.atleast_1d(t)) & (np.atleast_1d(t) > 0))
             raise ValueError(f"temperature must be positive and finite (first bad index "
                              f"{_first_bad(bad)})")
-        eps = const.k_B * t * au.K / ((float(gamma) - 1.0) * float(mu) * const.m_p)
+        eps = const.k_B * t * au.K / ((float(gamma) - 1.0) * float(mu) * (M_H * au.g))
         if self.units.dimensionless:
             raise ValueError("temperature needs a unit system with units (gsph.UnitSystem)")
         return eps.to(au.km**2 / au.s**2)
