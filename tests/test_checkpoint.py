@@ -146,3 +146,36 @@ def test_periodic_snapshots_and_checkpoints(tmp_path):
     assert gsph.Simulation.restart(tmp_path / "c.chk").step_count % 5 == 0
     with pytest.raises(ValueError, match="checkpoint_path"):
         sim.run(0.06, checkpoint_steps=2)
+
+
+def test_checkpoint_from_before_quantity_options_restarts(tmp_path):
+    """Checkpoints written before module options took Quantities hold a run with units'
+    softening and tau as bare code-unit numbers: they restart as the run they were."""
+    import hashlib
+    import json
+
+    import astropy.units as u
+    import h5py
+
+    units = gsph.UnitSystem(length=u.pc, mass=u.Msun, time=u.Myr)
+    rng = np.random.default_rng(0)
+    parts = gsph.Particles(pos=rng.uniform(-1, 1, (200, 3)) * u.pc,
+                           mass=np.full(200, 0.01) * u.Msun,
+                           u=np.full(200, 1.0) * u.km**2 / u.s**2, units=units)
+    scene = gsph.Scene(parts, gsph.Box([-5.0] * 3 * u.pc, [5.0] * 3 * u.pc))
+    sim = gsph.Simulation(scene, gravity=gsph.gravity.Direct(softening=0.1 * u.pc),
+                          cooling=gsph.thermo.ConstantCoolingTime(tau=2 * u.Myr))
+    sim.step()
+    path = tmp_path / "old.chk"
+    sim.checkpoint(path)
+    with h5py.File(path, "r+") as f:  # the options as the older format stored them
+        meta = json.loads(f.attrs["meta"])
+        meta["gravity"]["softening"] = 0.1
+        meta["cooling"]["tau"] = 2.0
+        text = json.dumps(meta)
+        f.attrs["meta"] = text
+        f.attrs["meta_sha256"] = hashlib.sha256(text.encode()).hexdigest()
+    again = gsph.Simulation.restart(path)
+    sim.step()
+    again.step()
+    assert np.array_equal(again.pos, sim.pos) and np.array_equal(again.u, sim.u)

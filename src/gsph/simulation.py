@@ -161,6 +161,32 @@ class _Fields:
                 a[n:] = a[par] * f[:, :, None] * f[:, None, :]
 
 
+#: Module options with a physical dimension that checkpoints written before options took
+#: Quantities hold as bare code-unit numbers (config key -> option -> kind).
+_DIMENSIONAL_OPTIONS = {"gravity": {"G": (3, -1, -2), "softening": "length"},
+                        "cooling": {"tau": "time", "u_floor": "specific_energy"}}
+
+
+def _code_unit_options(meta, units):
+    """``meta`` with the bare numbers of :data:`_DIMENSIONAL_OPTIONS` given the code units
+    of ``units`` (older checkpoints of runs with units stored them bare, in code units); a
+    Quantity of the code unit converts back to the same float."""
+    if units.dimensionless:
+        return meta
+    meta = dict(meta)
+    for key, options in _DIMENSIONAL_OPTIONS.items():
+        cfg = meta.get(key)
+        if cfg is None:
+            continue
+        cfg = dict(cfg)
+        for name, kind in options.items():
+            value = cfg.get(name)
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and value != 0:
+                cfg[name] = value * units.unit(kind)
+        meta[key] = cfg
+    return meta
+
+
 def _modules_from_config(meta, cooling=None, chemistry=None):
     """The hydro scheme and physics modules described by a checkpoint's metadata."""
     out = {"hydro": False if meta["hydro"] is None else hydro_from_config(meta["hydro"]),
@@ -346,7 +372,7 @@ class Simulation:
                                       state["h"], state["ids"], sc["dim"], units=units)
         scene = Scene(parts, Box.from_config(sc["box"]), gamma=sc["gamma"], name=sc["name"],
                       reference=sc["reference"], t_end=sc["t_end"], mu=sc.get("mu"))
-        modules = _modules_from_config(meta, cooling, chemistry)
+        modules = _modules_from_config(_code_unit_options(meta, units), cooling, chemistry)
         sim = cls.__new__(cls)
         sim._setup(scene, **modules)
         sim.abundances = state.get("abundances")
