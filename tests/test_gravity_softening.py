@@ -30,7 +30,7 @@ def _self_consistent_h(pos, mass, h):
         p = _pairs(pos, h)
         _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
                                    mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
-                                   np.empty(0))
+                                   False, np.empty(0))
         h_new = smoothing_length(mass, rho_star, 3, SCHEME.eta)
         if np.max(np.abs(h_new / h - 1.0)) < 1e-13:
             return h_new
@@ -49,7 +49,8 @@ def _correction(pos, mass, h, G=1.0):
     p = _pairs(pos, h)
     omega = np.empty(len(mass))
     _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
-                               mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max, omega)
+                               mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
+                               False, omega)
     return acc, softening_accelerations(p, mass, h, rho_star, omega, dphi_dh,
                                         SCHEME.c_smooth, 3, SNORM, SCHEME.kernel.q_max)
 
@@ -112,7 +113,7 @@ pairs = find_pairs(pos, k.q_max * math.sqrt(2.0) * h, 3)
 omega = np.empty(n)
 rho, rho_star = density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
                              pairs.half, pairs.owner, n, mass, h, math.sqrt(2.0), 3, k.norm(3),
-                             k.smooth_norm(3), k.q_max, omega)
+                             k.smooth_norm(3), k.q_max, False, omega)
 corr = softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, math.sqrt(2.0), 3,
                                k.smooth_norm(3), k.q_max)
 np.savez(sys.argv[1], corr=corr, omega=omega, rho_star=rho_star)

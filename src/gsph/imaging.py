@@ -218,7 +218,9 @@ def _deposit(px, py, dz, h, q, x0, dx, nx, wrap_x, y0, dy, ny, wrap_y, kern, mod
 def _kernel(ds):
     """The snapshot's kernel from ``ds.attrs["kernel"]`` ('Gaussian(q_max=3.0)', 'WendlandC4()')."""
     text = str(ds.attrs.get("kernel", ""))
-    match = re.fullmatch(r"Gaussian\(q_max=([0-9.eE+-]+)\)", text)
+    # a smooth cut-off differs from the truncation by exp(-q_max^2) of the peak: images
+    # draw both with the truncated Gaussian's projection
+    match = re.fullmatch(r"Gaussian\(q_max=([0-9.eE+-]+)(, cut='smooth')?\)", text)
     if match:
         return Gaussian(float(match.group(1)))
     if text == "WendlandC4()":

@@ -81,6 +81,13 @@ class Gaussian:
         Truncation radius in units of h (default 3, at least 2). The kernel is
         renormalised so that its integral stays one; see the module docstring for the
         discarded weight.
+    cut : {"sharp", "smooth"}
+        "sharp" (default): W jumps to zero at q_max h. "smooth": the density, gradient and
+        force kernels are the Gaussian with a smooth cut-off of :func:`smooth_cut_wd`
+        (W and dW/dr vanish at q_max h), whose neighbour sums have no jump as particles
+        cross the cut-off: on a plane wave in a 2D periodic box the sharp cut leaves an
+        error floor of 1.3% in the acceleration (at N = 64^2 and 128^2), which the smooth
+        cut removes (0.16% at 128^2, second order).
 
     Examples
     --------
@@ -91,14 +98,25 @@ class Gaussian:
 
     name = "gaussian"
 
-    def __init__(self, q_max=3.0):
+    def __init__(self, q_max=3.0, cut="sharp"):
         q_max = float(q_max)
         if not (math.isfinite(q_max) and q_max >= 2.0):
             raise ValueError(f"q_max must be a finite number >= 2, got {q_max!r}")
+        if cut not in ("sharp", "smooth"):
+            raise ValueError(f"cut must be 'sharp' or 'smooth', got {cut!r}")
         self.q_max = q_max
+        self.cut = cut
+
+    @property
+    def smooth(self):
+        """Whether the kernel is cut off smoothly (``cut == "smooth"``)."""
+        return self.cut == "smooth"
 
     def norm(self, dim):
-        """Normalisation constant c_d such that W = c_d h^-d exp(-r^2/h^2) integrates to 1."""
+        """Normalisation constant c_d such that W integrates to 1: of W = c_d h^-d
+        exp(-r^2/h^2) for the sharp cut, :meth:`smooth_norm` for the smooth one."""
+        if self.smooth:
+            return self.smooth_norm(dim)
         return math.pi ** (-0.5 * dim) / (1.0 - gaussian_tail(self.q_max, dim))
 
     def smooth_norm(self, dim):
@@ -123,17 +141,24 @@ class Gaussian:
         r = np.asarray(r, dtype=float)
         h = np.asarray(h, dtype=float)
         q = r / h
-        val = self.norm(dim) * h ** (-dim) * np.exp(-q * q)
-        return np.where(q < self.q_max, val, 0.0)
+        val = np.exp(-q * q)
+        if self.smooth:
+            big = self.q_max * self.q_max
+            val = val - math.exp(-big) * (1.0 + big - q * q)
+        return np.where(q < self.q_max, self.norm(dim) * h ** (-dim) * val, 0.0)
 
     def dw_dr(self, r, h, dim):
         """Radial derivative dW/dr (numpy, vectorised)."""
         r = np.asarray(r, dtype=float)
         h = np.asarray(h, dtype=float)
-        return -2.0 * r / (h * h) * self.w(r, h, dim)
+        q = r / h
+        cut = math.exp(-self.q_max * self.q_max) if self.smooth else 0.0
+        val = self.norm(dim) * h ** (-dim) * (np.exp(-q * q) - cut)
+        return np.where(q < self.q_max, -2.0 * r / (h * h) * val, 0.0)
 
     def __repr__(self):
-        return f"Gaussian(q_max={self.q_max})"
+        cut = ", cut='smooth'" if self.smooth else ""
+        return f"Gaussian(q_max={self.q_max}{cut})"
 
 
 class WendlandC4:

@@ -539,7 +539,8 @@ class Simulation:
         f.v_sig = np.empty(n)
         gradients_and_signal_speed(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
                                    pairs.half, pairs.owner, n, f.mass, f.h, f.rho, f.p, f.c,
-                                   f.vel, self.dim, self._norm, q_max, rule.needs_gradients,
+                                   f.vel, self.dim, self._norm, q_max, rule.kernel.smooth,
+                                   rule.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
         if rule.needs_gradients:
             f.copy_to_ghosts("grad_rho", "grad_p", "grad_v")
@@ -557,7 +558,8 @@ class Simulation:
         rule = self._h_rule
         return density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                             pairs.owner, n_real, mass, h, rule.c_smooth, self.dim,
-                            self._norm, self._snorm, rule.kernel.q_max, omega)
+                            self._norm, self._snorm, rule.kernel.q_max, rule.kernel.smooth,
+                            omega)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).
     GRAVITY_ETA = 0.25

@@ -21,14 +21,15 @@ __all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
 
 
 @hot_loop
-def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim, norm, snorm, q_max,
-                 omega):
+def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim, norm, snorm,
+                 q_max, smooth, omega):
     """Summation density rho_i = sum_j m_j W(x_i - x_j, h_i) (I02 eq. 11) and the smoothed
     density rho*_i = sum_j m_j W_s(x_i - x_j, c_smooth h_i) that sets h (I02 §4), self terms
     included, in one streamed pass over the pairs ``pi, pj`` of a
     :class:`gsph.neighbours.PairList` (``pos, wrap, half, owner``: its positions, images
-    and the particle each pair term goes to) for the first ``n_rows`` particles. W is the truncated Gaussian (normalisation ``norm``),
-    W_s the Gaussian with a smooth cut-off (:func:`gsph.kernels.smooth_cut_wd`,
+    and the particle each pair term goes to) for the first ``n_rows`` particles. W is the
+    truncated Gaussian (normalisation ``norm``), or where ``smooth`` the Gaussian with a
+    smooth cut-off; W_s is the latter always (:func:`gsph.kernels.smooth_cut_wd`,
     normalisation ``snorm``), so that h is a continuous function of the positions.
 
     Where ``omega`` has ``n_rows`` entries (an empty array skips it) it is filled with
@@ -50,7 +51,10 @@ def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim,
         hs[a] = c_smooth * h[a]
         hsinvd[a] = hs[a] ** (-dim)
     for a in prange(n_rows):
-        rho[a] = mass[a] * norm * hinvd[a]
+        if smooth:
+            rho[a] = mass[a] * smooth_cut_wd(0.0, h[a], hinvd[a], norm, q2)
+        else:
+            rho[a] = mass[a] * norm * hinvd[a]
         rho_star[a] = mass[a] * smooth_cut_wd(0.0, hs[a], hsinvd[a], snorm, q2)
         if with_omega:
             omega[a] = rho_star[a]
@@ -67,7 +71,10 @@ def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim,
             for side in range(2):
                 a, o = (i, j) if side == 0 else (j, i)
                 mo = mass[o]
-                b[3 * side] = mo * gaussian_wd(r2, h[a], hinvd[a], norm, q2)
+                if smooth:
+                    b[3 * side] = mo * smooth_cut_wd(r2, h[a], hinvd[a], norm, q2)
+                else:
+                    b[3 * side] = mo * gaussian_wd(r2, h[a], hinvd[a], norm, q2)
                 ws = mo * smooth_cut_wd(r2, hs[a], hsinvd[a], snorm, q2)
                 b[3 * side + 1] = ws
                 if with_omega and ws != 0.0:
@@ -95,13 +102,16 @@ def smoothing_length(mass, rho_star, dim, eta):
 
 
 @hot_loop
-def gradients_and_signal_speed(pi, pj, pos, wrap, half, owner, n_rows, mass, h, rho, p, c, vel, dim,
-                               norm, q_max, with_gradients, grad_rho, grad_p, grad_v, v_sig):
+def gradients_and_signal_speed(pi, pj, pos, wrap, half, owner, n_rows, mass, h, rho, p, c, vel,
+                               dim, norm, q_max, smooth, with_gradients, grad_rho, grad_p,
+                               grad_v, v_sig):
     """Gradients of rho, P and v and the pairwise signal speed of the first ``n_rows``
     particles, in one streamed pass over the pairs (as :func:`density_sums`).
 
     Gradients use the difference form grad f_i = sum_j (m_j/rho_j)(f_j - f_i) grad_i W(h_i)
-    with grad_i W = -2 (x_i - x_j)/h_i^2 W (I02 eq. 13); ``grad_v[i, a, b]`` = d v_b / d x_a.
+    with grad_i W = -2 (x_i - x_j)/h_i^2 W (I02 eq. 13), W in it replaced by norm h^-d
+    [exp(-q^2) - exp(-q_max^2)] where ``smooth`` (the gradient of the smoothly cut Gaussian);
+    ``grad_v[i, a, b]`` = d v_b / d x_a.
     They are filled only when ``with_gradients`` (second order or cubic interpolation).
 
     The signal speed is v_sig,i = max(c_i, max_j [ (c_i + c_j)/2 - 3/2 min(0, v_ij . e_ij) ]),
@@ -109,6 +119,7 @@ def gradients_and_signal_speed(pi, pj, pos, wrap, half, owner, n_rows, mass, h, 
     of colliding cold flows, where c alone would allow an unbounded step.
     """
     q2 = q_max * q_max
+    e_cut = math.exp(-q2)
     n_all = h.shape[0]
     hinvd = np.empty(n_all)
     for a in prange(n_all):
@@ -139,6 +150,8 @@ def gradients_and_signal_speed(pi, pj, pos, wrap, half, owner, n_rows, mass, h, 
                 for side in range(2):
                     a, o = (i, j) if side == 0 else (j, i)
                     wk = gaussian_wd(rr * rr, h[a], hinvd[a], norm, q2)
+                    if smooth and wk != 0.0:
+                        wk -= norm * hinvd[a] * e_cut
                     b[4 + side] = mass[o] / rho[o] * (-2.0 / (h[a] * h[a])) * wk
         for k in range(c0, c1):
             b = buf[k - c0]

@@ -149,7 +149,7 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
 @hot_loop
 def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                vel_drift, n_rows, mass, acc, work):
+                smooth, vel_drift, n_rows, mass, acc, work):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
     wrap, half, owner``: the positions, images and term owners of their
@@ -180,6 +180,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
         for x in range(3):
             acc[a, x] = 0.0
         work[a] = 0.0
+    e_cut = math.exp(-q2) if smooth else 0.0  # the smooth cut-off's gradient bracket
     kfac = np.empty(h.shape[0])  # norm (2 h^2)^(-d/2): W(sqrt2 h) = kfac exp(-r^2 / 2h^2)
     for a in prange(h.shape[0]):
         kfac[a] = norm * (2.0 * (h[a] * h[a])) ** (-0.5 * dim)
@@ -193,16 +194,17 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
                 pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                 grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2,
-                vel_drift)
+                e_cut, vel_drift)
         scatter_pair_terms(c0, c1, pi, pj, owner, mass, g_out, w_out, acc, work)
 
 
 @numba.njit(cache=True, inline="always")
 def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v, dt,
-               hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2, vel_drift):
+               hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2, e_cut,
+               vel_drift):
     """P* G_ij (3 components) and P* v* e.G_ij of pair (i, j): the body of
     :func:`pair_fluxes` (``kfac``: the kernel factor norm (2 h^2)^(-d/2) of each
-    particle)."""
+    particle; ``e_cut``: exp(-q_max^2) for the smooth cut-off's gradient, else 0)."""
     # --- pair vector G_ij = -gi (x_i - x_j) (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
     d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
     r2 = rr * rr
@@ -210,10 +212,10 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
     hj2 = h[j] * h[j]
     gi = 0.0
     if r2 < q2 * 2.0 * hi2:
-        gi = kfac[i] * math.exp(-0.5 * r2 / hi2) / hi2
+        gi = kfac[i] * (math.exp(-0.5 * r2 / hi2) - e_cut) / hi2
     gj = 0.0
     if r2 < q2 * 2.0 * hj2:
-        gj = kfac[j] * math.exp(-0.5 * r2 / hj2) / hj2
+        gj = kfac[j] * (math.exp(-0.5 * r2 / hj2) - e_cut) / hj2
     if gi == 0.0 and gj == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     ex = d0 / rr
@@ -453,7 +455,7 @@ class Godunov(Scheme):
         return dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
                     riemann=self.riemann, limiter=self.limiter, predictor=self.predictor,
                     cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
-                    c_smooth=self.c_smooth, kernel=self.kernel.name, q_max=self.kernel.q_max)
+                    c_smooth=self.c_smooth, **self._kernel_config())
 
     def accelerations(self, pairs, state, dt, n_rows, vel_drift=None):
         """Streamed pair pass: (acc, work) for the first ``n_rows`` particles.
@@ -472,7 +474,8 @@ class Godunov(Scheme):
                     state.grad_p, state.grad_v, dt, state.gamma, self.order,
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
-                    self.kernel.q_max, vel_drift, n_rows, state.mass, acc, work)
+                    self.kernel.q_max, self.kernel.smooth, vel_drift, n_rows, state.mass, acc,
+                    work)
         return acc, work
 
     def __repr__(self):

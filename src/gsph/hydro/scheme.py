@@ -58,6 +58,14 @@ class Scheme:
                             "both schemes share are written for it")
         self.kernel = kernel
 
+    def _kernel_config(self):
+        """The kernel's part of ``config()``: its name and q_max, and ``cut`` if smooth (so
+        that the configs of sharp kernels stay as they were)."""
+        out = dict(kernel=self.kernel.name, q_max=self.kernel.q_max)
+        if self.kernel.smooth:
+            out["cut"] = self.kernel.cut
+        return out
+
     @property
     def reach_factor(self):
         """Neighbour reach in units of h: the cut-off q_max of the wider of the force kernel
@@ -70,7 +78,7 @@ class Scheme:
         valid = ["scheme"] + [k for k in inspect.signature(cls).parameters
                               if k != "kernel"] + ["kernel", "q_max"]
         missing = [k for k in valid if k not in cfg]
-        unknown = sorted(set(cfg) - set(valid))
+        unknown = sorted(set(cfg) - set(valid) - {"cut"})  # "cut": only a smooth kernel's
         if missing or unknown:
             wrong = [f"{what} {keys}" for what, keys in (("missing", missing),
                                                           ("unknown", unknown)) if keys]
@@ -79,5 +87,5 @@ class Scheme:
                              "or the scheme itself")
         if cfg["kernel"] != Gaussian.name:
             raise ValueError(f"kernel must be {Gaussian.name!r}, got {cfg['kernel']!r}")
-        opts = {k: cfg[k] for k in valid if k not in ("scheme", "kernel", "q_max")}
-        return cls(kernel=Gaussian(q_max=cfg["q_max"]), **opts)
+        opts = {k: cfg[k] for k in valid if k not in ("scheme", "kernel", "q_max", "cut")}
+        return cls(kernel=Gaussian(q_max=cfg["q_max"], cut=cfg.get("cut", "sharp")), **opts)

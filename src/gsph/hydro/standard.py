@@ -36,19 +36,19 @@ SWITCHES = (None, "balsara")
 
 
 @numba.njit(cache=True, inline="always")
-def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, q2):
+def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, q2, e_cut):
     """(gw, Pi_ij) of pair (i, j): grad_i W_ij = -(x_i - x_j) gw (the kernel average of
-    Monaghan 1992 eq. 3.3; ``kfac`` = norm h^-d of each particle) and the viscosity of
-    Monaghan (1997) eq. 4.7."""
+    Monaghan 1992 eq. 3.3; ``kfac`` = norm h^-d of each particle; ``e_cut`` = exp(-q_max^2)
+    for the smooth cut-off's gradient, else 0) and the viscosity of Monaghan (1997) eq. 4.7."""
     r2 = rr * rr
     # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
     gw = 0.0
     hi2 = h[i] * h[i]
     if r2 < q2 * hi2:
-        gw += kfac[i] * math.exp(-r2 / hi2) / hi2
+        gw += kfac[i] * (math.exp(-r2 / hi2) - e_cut) / hi2
     hj2 = h[j] * h[j]
     if r2 < q2 * hj2:
-        gw += kfac[j] * math.exp(-r2 / hj2) / hj2
+        gw += kfac[j] * (math.exp(-r2 / hj2) - e_cut) / hj2
     w_ij = ((vel[i, 0] - vel[j, 0]) * d0 + (vel[i, 1] - vel[j, 1]) * d1
             + (vel[i, 2] - vel[j, 2]) * d2) / rr
     visc = 0.0
@@ -60,7 +60,7 @@ def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, 
 
 @hot_loop
 def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm,
-                    q_max, vel_drift, hdt, n_rows, mass, acc):
+                    q_max, smooth, vel_drift, hdt, n_rows, mass, acc):
     """acc_i = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij (Monaghan 1992
     eq. 3.3 with Pi of Monaghan 1997 eq. 4.7) of the first ``n_rows`` particles, streamed
     over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList` (``pos, wrap, half,
@@ -73,6 +73,7 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
     the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`, ``hdt`` =
     dt/2), which conserves the angular momentum."""
     q2 = q_max * q_max
+    e_cut = math.exp(-q2) if smooth else 0.0
     kfac = np.empty(h.shape[0])
     for a in prange(h.shape[0]):
         kfac[a] = norm * h[a] ** (-dim)
@@ -90,7 +91,7 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
             j = pj[k]
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
             gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
-                                          beta, q2)
+                                          beta, q2, e_cut)
             f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
             ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
             q = k - c0
@@ -102,7 +103,7 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
 
 @hot_loop
 def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
-                  vstar, vel_drift, hdt, n_rows, mass, work):
+                  smooth, vstar, vel_drift, hdt, n_rows, mass, work):
     """work_i = sum_j m_j w_ij of the first ``n_rows`` particles, streamed over the pairs
     as :func:`sph_pair_forces`, with the pair work w_ij = (A_i v*_j + A_j v*_i) . grad_i
     W_ij, A = P/rho^2 + Pi_ij/2, the time-centred velocities ``vstar`` (N, 3) and grad_i
@@ -110,6 +111,7 @@ def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta
     update's du = -dt W - v*.dv it gives the standard energy equation (Monaghan 1992, eq.
     3.5) and conserves total energy to round-off."""
     q2 = q_max * q_max
+    e_cut = math.exp(-q2) if smooth else 0.0
     kfac = np.empty(h.shape[0])
     for a in prange(h.shape[0]):
         kfac[a] = norm * h[a] ** (-dim)
@@ -126,7 +128,7 @@ def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta
             j = pj[k]
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
             gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
-                                          beta, q2)
+                                          beta, q2, e_cut)
             half_visc = 0.5 * visc
             ai = p[i] / (rho[i] * rho[i]) + half_visc
             aj = p[j] / (rho[j] * rho[j]) + half_visc
@@ -183,7 +185,7 @@ class StandardSPH(Scheme):
         """Options as a plain dict (for snapshots and checkpoints)."""
         return dict(scheme=self.name, alpha=self.alpha, beta=self.beta, switch=self.switch,
                     cfl=self.cfl, eta=self.eta, c_smooth=self.c_smooth,
-                    kernel=self.kernel.name, q_max=self.kernel.q_max)
+                    **self._kernel_config())
 
     def viscosity_coefficients(self, state):
         """alpha_i of every particle (real and ghost): constant, or Balsara-limited."""
@@ -205,7 +207,7 @@ class StandardSPH(Scheme):
         geometry = (pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                     pairs.owner)
         common = (state.rho, state.p, state.c, state.vel, state.h, alpha, self.beta,
-                  state.dim, state.norm, self.kernel.q_max)
+                  state.dim, state.norm, self.kernel.q_max, self.kernel.smooth)
         acc = np.empty((n_rows, 3))
         sph_pair_forces(*geometry, *common, vel_drift, 0.5 * dt, n_rows, state.mass, acc)
         vstar = state.vel.copy()
