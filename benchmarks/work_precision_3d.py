@@ -8,7 +8,8 @@ Runs :func:`gsph.workprecision.study` over :data:`~gsph.workprecision.PROBLEMS_3
 docs/benchmarks/work_precision_3d.nc, work_precision_3d.json (per problem and scheme the
 neighbours, error and wall time at each N, and the wall-time ratio to the default at the
 largest N) and work_precision_3d_<problem>.png. Run on demand on a quiet machine:
-``python benchmarks/work_precision_3d.py``.
+``python benchmarks/work_precision_3d.py``; ``python benchmarks/work_precision_3d.py
+SCHEME ...`` runs the listed schemes only and replaces their rows in the stored study.
 """
 import json
 from pathlib import Path
@@ -19,11 +20,19 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks"
 REPEATS = 1
 
 
-def main():
+def main(schemes=None):
+    import xarray as xr
+
     OUT.mkdir(parents=True, exist_ok=True)
-    ds = wp.study(wp.PROBLEMS_3D, wp.SCHEMES_3D, threads=(1,), repeats=REPEATS,
+    ds = wp.study(wp.PROBLEMS_3D, schemes or wp.SCHEMES_3D, threads=(1,), repeats=REPEATS,
                   output_dir="/tmp/gsph-work-precision-3d")
-    ds.to_netcdf(OUT / "work_precision_3d.nc")
+    path = OUT / "work_precision_3d.nc"
+    if schemes and path.exists():
+        with xr.open_dataset(path) as old:
+            old = old.load()
+        keep = old.where(~old.scheme.isin(list(schemes)), drop=True)
+        ds = xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
+    ds.to_netcdf(path)
     summary = {"repeats": REPEATS}
     for prob in wp.PROBLEMS_3D:
         rows = {}
@@ -41,4 +50,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main(sys.argv[1:] or None)

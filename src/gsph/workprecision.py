@@ -96,16 +96,22 @@ SCHEMES = {
     "gsph2_cubic_q2": Godunov(kernel=Gaussian(q_max=2.0)),
     "gsph2_cubic_eta0.8": Godunov(eta=0.8),
     "gsph2_cubic_eta0.8_q2.5": Godunov(eta=0.8, kernel=Gaussian(q_max=2.5)),
+    "gsph2_cubic_smooth": Godunov(kernel=Gaussian(cut="smooth")),
+    "gsph2_cubic_smooth_q2.5": Godunov(kernel=Gaussian(q_max=2.5, cut="smooth")),
+    "gsph2_cubic_smooth_eta0.8": Godunov(eta=0.8, kernel=Gaussian(cut="smooth")),
 }
 
 #: The schemes of the 3D study: the default (``gsph2_cubic``), shorter kernel reach (the
-#: truncation q_max) and fewer neighbours (eta), the HLLC solver and first order; the
+#: truncation q_max) and fewer neighbours (eta), with the sharp or the smooth cut-off
+#: (``Gaussian(cut="smooth")``), the HLLC solver and first order; the
 #: neighbour count within the reach q_max sqrt2 eta (m/rho)^(1/3) is (4 pi/3) (sqrt2 q_max
 #: eta)^3: 320 for the default, 185 (q_max 2.5), 95 (q_max 2), 164 (eta 0.8), 95 (both).
 SCHEMES_3D = ("gsph2_cubic", "gsph2_cubic_q2.5", "gsph2_cubic_q2", "gsph2_cubic_eta0.8",
-              "gsph2_cubic_eta0.8_q2.5", "gsph2_cubic_hllc", "gsph1")
+              "gsph2_cubic_eta0.8_q2.5", "gsph2_cubic_hllc", "gsph1", "gsph2_cubic_smooth",
+              "gsph2_cubic_smooth_q2.5", "gsph2_cubic_smooth_eta0.8")
 #: The schemes of the default study: all but the kernel variants of the 3D study.
-DEFAULT_SCHEMES = tuple(s for s in SCHEMES if "_q2" not in s and "_eta" not in s)
+DEFAULT_SCHEMES = ("sph", "sph_balsara", "gsph1", "gsph2_none", "gsph2_linear", "gsph2_cubic",
+                   "gsph2_cubic_hllc", "gsph2_cubic_two_shock")
 
 
 def _scheme_config(scheme, q_max):
