@@ -131,7 +131,10 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
     """Add the terms of pairs ``c0:c1`` (rows ``0:c1 - c0`` of the chunk buffers ``g``
     (3 columns) and ``w``) to both particles, in pair order: acc_i -= m_j g, work_i += m_j
     w, acc_j += m_i g, work_j -= m_i w (I02 eqs. 67-68), each into the row ``owner`` names
-    (a periodic image's real particle; none, -1, for a wall ghost)."""
+    (a periodic image's real particle; none, -1, for a wall ghost). An empty ``g`` or ``w``
+    leaves ``acc`` or ``work`` alone."""
+    with_g = g.shape[0] > 0
+    with_w = w.shape[0] > 0
     for k in range(c0, c1):
         q = k - c0
         for side in range(2):
@@ -140,10 +143,12 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
             if t < 0:
                 continue
             f = (1.0 if side == 0 else -1.0) * mass[o]
-            acc[t, 0] -= f * g[q, 0]
-            acc[t, 1] -= f * g[q, 1]
-            acc[t, 2] -= f * g[q, 2]
-            work[t] += f * w[q]
+            if with_g:
+                acc[t, 0] -= f * g[q, 0]
+                acc[t, 1] -= f * g[q, 1]
+                acc[t, 2] -= f * g[q, 2]
+            if with_w:
+                work[t] += f * w[q]
 
 
 @hot_loop

@@ -30,7 +30,7 @@ from ..neighbours import pair_vector
 from .godunov import half_step_axis, scatter_pair_terms
 from .scheme import Scheme, check_choice, check_number
 
-__all__ = ["StandardSPH", "sph_pair_forces", "sph_pair_work"]
+__all__ = ["StandardSPH", "sph_pair_terms"]
 
 SWITCHES = (None, "balsara")
 
@@ -59,31 +59,39 @@ def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, 
 
 
 @hot_loop
-def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm,
-                    q_max, smooth, vel_drift, hdt, n_rows, mass, acc):
-    """acc_i = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij (Monaghan 1992
-    eq. 3.3 with Pi of Monaghan 1997 eq. 4.7) of the first ``n_rows`` particles, streamed
-    over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList` (``pos, wrap, half,
-    owner``: its positions, images and term owners).
+def sph_pair_terms(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm,
+                   q_max, smooth, vel_drift, hdt, vstar, n_rows, mass, acc, work):
+    """One streamed pass over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList`
+    (``pos, wrap, half, owner``: its positions, images and term owners) for the first
+    ``n_rows`` particles: with ``vstar`` empty, the force pass acc_i = -sum_j m_j (P_i/rho_i^2
+    + P_j/rho_j^2 + Pi_ij) grad_i W_ij (Monaghan 1992 eq. 3.3 with Pi of Monaghan 1997 eq.
+    4.7) into ``acc``; with the time-centred velocities ``vstar`` (N, 3), the work pass
+    work_i = sum_j m_j (A_i v*_j + A_j v*_i) . grad_i W_ij, A = P/rho^2 + Pi_ij/2, into
+    ``work`` (with the update's du = -dt W - v*.dv, the standard energy equation,
+    Monaghan 1992 eq. 3.5, conserving total energy to round-off).
 
     ``rho, p, c, vel, h``: per-particle density, pressure, sound speed, velocity (N, 3)
     and smoothing length, real particles then ghosts, code units; ``alpha`` per particle
-    (Balsara-limited, or the constant), ``beta`` of v_sig; ``dim``, ``norm``, ``q_max``:
-    the kernel's dimension, normalisation and truncation. The force has the direction of
-    the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`, ``hdt`` =
-    dt/2), which conserves the angular momentum."""
+    (Balsara-limited, or the constant), ``beta`` of v_sig; ``dim``, ``norm``, ``q_max``,
+    ``smooth``: the kernel's dimension, normalisation, truncation and cut-off. Both act
+    along the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`,
+    ``hdt`` = dt/2), which conserves the angular momentum."""
     q2 = q_max * q_max
     e_cut = math.exp(-q2) if smooth else 0.0
+    work_pass = vstar.shape[0] > 0
     kfac = np.empty(h.shape[0])
     for a in prange(h.shape[0]):
         kfac[a] = norm * h[a] ** (-dim)
     for a in prange(n_rows):
-        for x in range(3):
-            acc[a, x] = 0.0
+        if work_pass:
+            work[a] = 0.0
+        else:
+            for x in range(3):
+                acc[a, x] = 0.0
     npair = pi.shape[0]
-    g = np.empty((min(PAIR_CHUNK, npair), 3))
-    zero = np.zeros(min(PAIR_CHUNK, npair))
-    work = np.zeros(n_rows)
+    chunk = min(PAIR_CHUNK, npair)
+    g = np.empty((0 if work_pass else chunk, 3))
+    w = np.empty(chunk if work_pass else 0)
     for c0 in range(0, npair, PAIR_CHUNK):
         c1 = min(c0 + PAIR_CHUNK, npair)
         for k in prange(c0, c1):
@@ -92,52 +100,22 @@ def sph_pair_forces(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, be
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
             gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
                                           beta, q2, e_cut)
-            f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
             ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
             q = k - c0
-            g[q, 0] = f * rr * ux
-            g[q, 1] = f * rr * uy
-            g[q, 2] = f * rr * uz
-        scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, zero, acc, work)
-
-
-@hot_loop
-def sph_pair_work(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm, q_max,
-                  smooth, vstar, vel_drift, hdt, n_rows, mass, work):
-    """work_i = sum_j m_j w_ij of the first ``n_rows`` particles, streamed over the pairs
-    as :func:`sph_pair_forces`, with the pair work w_ij = (A_i v*_j + A_j v*_i) . grad_i
-    W_ij, A = P/rho^2 + Pi_ij/2, the time-centred velocities ``vstar`` (N, 3) and grad_i
-    W_ij along the same half-step axis (code units: specific power x mass^-1). With the
-    update's du = -dt W - v*.dv it gives the standard energy equation (Monaghan 1992, eq.
-    3.5) and conserves total energy to round-off."""
-    q2 = q_max * q_max
-    e_cut = math.exp(-q2) if smooth else 0.0
-    kfac = np.empty(h.shape[0])
-    for a in prange(h.shape[0]):
-        kfac[a] = norm * h[a] ** (-dim)
-    for a in prange(n_rows):
-        work[a] = 0.0
-    npair = pi.shape[0]
-    zero = np.zeros((min(PAIR_CHUNK, npair), 3))
-    w = np.empty(min(PAIR_CHUNK, npair))
-    acc = np.zeros((n_rows, 3))
-    for c0 in range(0, npair, PAIR_CHUNK):
-        c1 = min(c0 + PAIR_CHUNK, npair)
-        for k in prange(c0, c1):
-            i = pi[k]
-            j = pj[k]
-            d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
-            gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
-                                          beta, q2, e_cut)
-            half_visc = 0.5 * visc
-            ai = p[i] / (rho[i] * rho[i]) + half_visc
-            aj = p[j] / (rho[j] * rho[j]) + half_visc
-            ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
-            s = ((ai * vstar[j, 0] + aj * vstar[i, 0]) * ux
-                 + (ai * vstar[j, 1] + aj * vstar[i, 1]) * uy
-                 + (ai * vstar[j, 2] + aj * vstar[i, 2]) * uz)
-            w[k - c0] = -gw * rr * s
-        scatter_pair_terms(c0, c1, pi, pj, owner, mass, zero, w, acc, work)
+            if work_pass:
+                half_visc = 0.5 * visc
+                ai = p[i] / (rho[i] * rho[i]) + half_visc
+                aj = p[j] / (rho[j] * rho[j]) + half_visc
+                s = ((ai * vstar[j, 0] + aj * vstar[i, 0]) * ux
+                     + (ai * vstar[j, 1] + aj * vstar[i, 1]) * uy
+                     + (ai * vstar[j, 2] + aj * vstar[i, 2]) * uz)
+                w[q] = -gw * rr * s
+            else:
+                f = -(p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]) + visc) * gw
+                g[q, 0] = f * rr * ux
+                g[q, 1] = f * rr * uy
+                g[q, 2] = f * rr * uz
+        scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work)
 
 
 class StandardSPH(Scheme):
@@ -209,12 +187,14 @@ class StandardSPH(Scheme):
         common = (state.rho, state.p, state.c, state.vel, state.h, alpha, self.beta,
                   state.dim, state.norm, self.kernel.q_max, self.kernel.smooth)
         acc = np.empty((n_rows, 3))
-        sph_pair_forces(*geometry, *common, vel_drift, 0.5 * dt, n_rows, state.mass, acc)
+        work = np.empty(n_rows)
+        sph_pair_terms(*geometry, *common, vel_drift, 0.5 * dt, np.empty((0, 3)), n_rows,
+                       state.mass, acc, work)  # the forces
         vstar = state.vel.copy()
         vstar[:n_rows] += 0.5 * dt * acc
         vstar[n_rows:] = vstar[state.parent] * state.flip
-        work = np.empty(n_rows)
-        sph_pair_work(*geometry, *common, vstar, vel_drift, 0.5 * dt, n_rows, state.mass, work)
+        sph_pair_terms(*geometry, *common, vel_drift, 0.5 * dt, vstar, n_rows, state.mass,
+                       acc, work)  # the work, with v*
         return acc, work
 
     def __repr__(self):
