@@ -34,17 +34,22 @@ EVRARD_N10000 = json.loads((Path(__file__).resolve().parents[1] / "docs" / "grav
                             / "evrard_n10000.json").read_text())
 
 
+# The same run at t = 0.6 with the self-consistent h (measured; 41 steps, drift 4.0e-5).
+EVRARD_N10000_T06 = {"E_kin": 0.173097, "E_th": 0.109430, "E_pot": -0.895963}
+
+
 def _evrard_benchmark(key, t):
     return float(np.interp(t, EVRARD_N10000["time"], EVRARD_N10000[key]))
 
 
-# N ~ 1000 (968 particles), direct sum, default hydro (Godunov, order 2), t = 0.6,
-# measured with the code of 27434b1: (max |E_tot/E_tot(0) - 1|, E_pot(0), E_kin(0.6)).
-# E_pot(0) of the unsoftened sphere is -2/3; the softening takes 1.4% (fixed 0.05) and
-# 3.5% (h) of it. E_kin(0.6) of the N = 9952 benchmark is 0.1726: N = 1000 lags by 20-30%.
-EVRARD_N1000 = {"fixed": (3.53e-4, -0.65715, 0.13742),
-                "adaptive": (2.14e-2, -0.64314, 0.12012),
-                "conserving": (1.85e-3, -0.64314, 0.13495)}
+# N ~ 1000 (968 particles), direct sum, default hydro (Godunov, order 2, self-consistent
+# h), t = 0.6: (max |E_tot/E_tot(0) - 1|, E_pot(0), E_kin(0.6)). E_pot(0) of the
+# unsoftened sphere is -2/3; the softening takes 1.4% (fixed 0.05) and 3.5% (h) of it.
+# E_kin(0.6) of the N = 9952 benchmark is 0.1726: N = 1000 lags by 20-30%. (With the
+# lagged h of 27434b1: drifts 3.53e-4, 2.14e-2, 1.85e-3; E_kin 0.13742, 0.12012, 0.13495.)
+EVRARD_N1000 = {"fixed": (3.46e-4, -0.65715, 0.13834),
+                "adaptive": (2.00e-2, -0.64314, 0.12167),
+                "conserving": (5.12e-4, -0.64314, 0.13510)}
 
 
 def test_evrard_collapse_energy_and_momentum():
@@ -53,9 +58,10 @@ def test_evrard_collapse_energy_and_momentum():
     With a fixed softening the total energy is kept to the kick-drift-kick error (measured
     3.5e-4, asserted < 6e-4) while 20% of |E_pot| turns into kinetic energy. With the
     softening following h (the default, formulation §6) the energy also changes as h
-    shrinks: measured 2.14% (asserted 1.6-2.7%: the drift is the missing dh/dx terms, not
-    round-off). The dh/dx terms of gsph.gravity.softening (``dh_terms=True``) keep it to
-    2.5e-3 (measured 1.85e-3 at most, -4.3e-4 at the end, in 20 steps). E_pot(0) within
+    shrinks: measured 2.00% (asserted 1.6-2.7%: the drift is the missing dh/dx terms, not
+    round-off). The dh/dx terms of gsph.gravity.softening (``dh_terms=True``), with the
+    self-consistent h they assume, keep it to 1e-3 (measured 5.1e-4, in 21 steps; 1.85e-3
+    with the lagged h). E_pot(0) within
     0.1% and E_kin(0.6) within 1% of their measured values (EVRARD_N1000; the three
     softenings differ by 2-13% in E_kin). Momentum is conserved to round-off by the pairwise
     forces (measured 5e-17)."""
@@ -65,7 +71,7 @@ def test_evrard_collapse_energy_and_momentum():
     conserving = _run(scene, 0.6, gravity=Direct(dh_terms=True))
     for name, sim, (lo, hi) in (("fixed", fixed, (0.0, 6e-4)),
                                 ("adaptive", adaptive, (1.6e-2, 2.7e-2)),
-                                ("conserving", conserving, (0.0, 2.5e-3))):
+                                ("conserving", conserving, (0.0, 1e-3))):
         d = sim.diagnostics()
         e = d["E_tot"].values
         _, e_pot0, e_kin = EVRARD_N1000[name]
@@ -85,12 +91,13 @@ def test_evrard_at_ten_thousand_particles_second_order():
     """Evrard collapse at N ~ 1e4 (9952) with second-order Godunov SPH and the tree (fixed
     softening 0.05) through the infall, t = 0 ... 0.6 (41 steps, ~30 s on two threads):
     every u stays positive, energy is kept to the kick-drift-kick error (measured 4.0e-5,
-    asserted < 8e-5), and the energies at t = 0.6 reproduce the recorded benchmark of the
-    same run (docs/gravity/evrard_n10000.json, made before the scheme changes of a81b594 and
-    27434b1): measured E_kin 0.172618 (+7.1e-5 relative), E_th 0.109544 (-1.2e-4), E_pot
-    -0.895598 (-1.3e-6); asserted within 3e-4, against a resolution effect of 4% (E_kin of
-    N = 19952: 0.18014). The whole collapse to t = 3 is benchmarks/evrard.py (the figure on
-    the gravity page)."""
+    asserted < 8e-5), and the energies at t = 0.6 are those measured with the
+    self-consistent h (EVRARD_N10000_T06, asserted within 3e-4) and within 4e-3 of the
+    recorded benchmark of the same run with the lagged h (docs/gravity/evrard_n10000.json,
+    made before the scheme changes of a81b594 and 27434b1, which the lagged h reproduced to
+    1.2e-4): E_kin +2.8e-3 relative, E_th -1.2e-3, E_pot +4.1e-4, against a resolution
+    effect of 4% (E_kin of N = 19952: 0.18014). The whole collapse to t = 3 is
+    benchmarks/evrard.py (the figure on the gravity page)."""
     scene = gsph.problems.evrard(n=10000)
     sim = _run(scene, 0.6, hydro=gsph.hydro.Godunov(order=2), gravity=Tree(softening=0.05))
     d = sim.diagnostics()
@@ -100,7 +107,8 @@ def test_evrard_at_ten_thousand_particles_second_order():
     t = float(d["time"][-1])
     assert t == pytest.approx(0.6, rel=1e-12)
     for key in ("E_kin", "E_th", "E_pot"):
-        assert float(d[key][-1]) == pytest.approx(_evrard_benchmark(key, t), rel=3e-4), key
+        assert float(d[key][-1]) == pytest.approx(EVRARD_N10000_T06[key], rel=3e-4), key
+        assert float(d[key][-1]) == pytest.approx(_evrard_benchmark(key, t), rel=4e-3), key
 
 
 def test_collisionless_plummer_sphere_stays_in_equilibrium(tmp_path):

@@ -132,13 +132,15 @@ def test_next_step_reuses_the_gravity_pairs_and_densities():
     sim = gsph.Simulation(gsph.problems.evrard(n=300),
                           gravity=gsph.gravity.Tree(dh_terms=True))
     sim.step()
-    pairs, rho, rho_star = sim._next_density
+    pairs, rho, rho_star, omega = sim._next_density
     fresh = find_pairs(sim.pos, sim._reach_factor * sim.h, 3)
     for name in ("i", "j", "dx", "r"):
         assert np.array_equal(getattr(pairs, name), getattr(fresh, name)), name
+    fresh_omega = np.empty(len(sim.mass))
     fresh_rho, fresh_star = sim._density_sums(fresh, sim.mass, sim.h, len(sim.mass),
-                                              np.empty(0))
+                                              fresh_omega)
     assert np.array_equal(rho, fresh_rho) and np.array_equal(rho_star, fresh_star)
+    assert np.array_equal(omega, fresh_omega)
     sim.timestep()
     f = sim._prepare()
     assert sim._next_density is None and f.pairs is pairs

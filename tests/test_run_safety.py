@@ -226,13 +226,25 @@ def test_periodic_images_at_one_point_name_both_particles():
         gsph.Simulation(gsph.Scene(parts, gsph.Box([0.0], [1.0], periodic=True)))
 
 
-def test_a_contact_of_unequal_masses_names_the_particle_and_what_to_do():
+def test_a_contact_of_unequal_masses_gets_the_self_consistent_h():
+    """Equal spacing, masses 1 : 0.1: the fixed-point iteration h <- eta (m/rho*)^(1/d)
+    does not settle at the contact (the "lagged" rule, one iteration a step, leaves h of
+    particle 50 jumping 0.0050, 0.0061, 0.0056, 0.0074: residual 0.32 after 4 steps); the
+    Newton iteration solves it to H_TOL at start-up and after every step (measured 4.6e-7)."""
     n = 100
     x = (np.arange(n) + 0.5) / n
     mass = np.where(x < 0.5, 1.0, 0.1) / n
-    parts = gsph.Particles(pos=x, mass=mass, u=1.0)
-    with pytest.raises(gsph.SimulationError, match=r"largest at particle 50.*equal-mass"):
-        gsph.Simulation(gsph.Scene(parts, gsph.Box([0.0], [1.0], walls=True)))
+    scene = gsph.Scene(gsph.Particles(pos=x, mass=mass, u=1.0),
+                       gsph.Box([0.0], [1.0], walls=True))
+    lagged = gsph.hydro.Godunov()
+    lagged.smoothing = "lagged"
+    for hydro, steps in ((None, 0), (None, 3), (lagged, 4)):
+        sim = gsph.Simulation(scene, hydro=hydro)
+        for _ in range(steps):
+            sim.step()
+        sim._fields = sim._next_density = None
+        res = np.abs(sim.h / sim._prepare(gradients=False).h_next - 1).max()
+        assert res > 0.05 if hydro is lagged else res < sim.H_TOL * (1 + 1e-9)
 
 
 def test_run_refuses_a_write_protected_checkpoint_path_before_the_first_step(tmp_path):

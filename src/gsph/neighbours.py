@@ -163,6 +163,29 @@ class PairList:
         counts += np.bincount(self.j, minlength=self._n)
         return counts.astype(np.int64, copy=False)
 
+    def touching(self, rows, real_of=None):
+        """The pairs in which a real particle of the mask ``rows`` (shape (n_real,)) takes
+        part: a PairList of those pairs, in their order, over the same positions (every
+        sum over it is complete, and in the same order, for those particles). A pair
+        member counts as the particle that ``real_of`` gives for its row (default
+        ``owner``: itself or the particle of its periodic image; wall ghosts, owner -1,
+        count as none; pass their parents to include them).
+
+        Examples
+        --------
+        >>> pl = find_pairs(np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), np.full(3, 1.5), 1)
+        >>> sub = pl.touching(np.array([True, False, False]))
+        >>> sub.n_pairs, sorted({int(sub.i[0]), int(sub.j[0])})
+        (1, [0, 1])
+        """
+        of = self.owner if real_of is None else real_of
+        hit = np.zeros(len(of), bool)
+        real = of >= 0
+        hit[real] = rows[of[real]]
+        keep = np.flatnonzero(hit[self.i] | hit[self.j])
+        return PairList(self.i[keep], self.j[keep], self.pos, self.wrap, self.half,
+                        self.owner, None, None, self.image_of, self.shift)
+
     def __repr__(self):
         images = f", n_images={len(self.image_of)}" if len(self.image_of) else ""
         return f"PairList(n_particles={self._n}{images}, n_pairs={self.n_pairs})"

@@ -10,13 +10,16 @@ import numpy as np
 from ._interrupt import DeferredInterrupt, caused_by_interrupt
 from .boundaries import Box
 from .gravity.softening import softening_accelerations
-from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
+from .hydro.density import (density_sums, gradients_and_signal_speed, smoothed_density_rows,
+                            smoothing_length)
 from .hydro import SCHEMES
 from .hydro import from_config as hydro_from_config
 from .hydro.godunov import Godunov, time_centred_update
 from .neighbours import find_pairs
 from .particles import Particles, first_duplicate
 from .scene import Scene
+from .timeline import IndividualSteps
+from .timeline import IndividualSteps
 
 __all__ = ["Simulation", "SimulationError"]
 
@@ -122,7 +125,8 @@ def time_left(steps, wall, t_left, dt):
 
 class SimulationError(RuntimeError):
     """The state became unphysical (non-finite position, velocity or energy, or u <= 0), or
-    the smoothing lengths did not converge at start-up."""
+    the smoothing lengths did not converge, or a run guard (energy drift, h collapse)
+    stopped the run."""
 
 
 class _Fields:
@@ -257,8 +261,9 @@ class Simulation:
     0.01
     """
 
-    def __init__(self, scene, hydro=None, gravity=None, cooling=None, chemistry=None):
-        self._setup(scene, hydro, gravity, cooling, chemistry)
+    def __init__(self, scene, hydro=None, gravity=None, cooling=None, chemistry=None,
+                 timesteps="global"):
+        self._setup(scene, hydro, gravity, cooling, chemistry, timesteps)
         if self.hydro is not None or scene.particles.arrays.h is None:
             self._converge_h()
         if chemistry is not None:
@@ -268,7 +273,8 @@ class Simulation:
         self._history = []
         self._record()
 
-    def _setup(self, scene, hydro, gravity=None, cooling=None, chemistry=None):
+    def _setup(self, scene, hydro, gravity=None, cooling=None, chemistry=None,
+               timesteps="global"):
         if not isinstance(scene, Scene):
             raise TypeError(f"scene must be a gsph.Scene, got {type(scene).__name__}")
         hydro = Godunov() if hydro is None else (None if hydro is False else hydro)
@@ -322,6 +328,11 @@ class Simulation:
             if module is not None:
                 module.setup(self.units, self.gamma, self.dim)
         self.plan = self._build_plan()
+        if timesteps not in ("global", "individual"):
+            raise ValueError(f"timesteps must be 'global' or 'individual', got {timesteps!r}")
+        self.timesteps = timesteps
+        self._timeline = IndividualSteps(self) if timesteps == "individual" else None
+        self.particle_updates = 0
         if "boundaries" in self.plan:  # start inside the box; step() keeps it so
             self.box.wrap(self.pos, self.vel)
             # Particles refused equal positions; wrapping can map periodic images onto one
@@ -374,13 +385,15 @@ class Simulation:
                       reference=sc["reference"], t_end=sc["t_end"], mu=sc.get("mu"))
         modules = _modules_from_config(_code_unit_options(meta, units), cooling, chemistry)
         sim = cls.__new__(cls)
-        sim._setup(scene, **modules)
+        sim._setup(scene, **modules, timesteps=meta.get("timesteps", "global"))
         sim.abundances = state.get("abundances")
         sim._update_gravity()
         sim.time = meta["time"]
         sim.step_count = meta["step_count"]
         sim.last_dt = meta["last_dt"]
         sim.E_radiated = meta.get("E_radiated", 0.0)  # older checkpoints: counted from here
+        sim.particle_updates = meta.get("particle_updates", 0)
+        sim.particle_updates = meta.get("particle_updates", 0)
         sim._outputs.update(meta.get("outputs", {}))
         sim._history = history
         return sim
@@ -455,32 +468,148 @@ class Simulation:
         rho_mean = self.mass.sum() / vol
         return self._h_rule.eta * (self.mass / rho_mean) ** (1.0 / self.dim)
 
-    def _converge_h(self, tol=1e-4, max_iter=100):
-        """Iterate h <- eta (m / rho*(h))^(1/d) at start-up (Kitajima et al. 2025).
+    def _converge_h(self):
+        """Solve for the self-consistent h at start-up (:meth:`_consistent_h`), from the
+        scene's h or a guess from the mean density (Kitajima et al. 2025 iterate h at
+        start-up too)."""
+        self.h = self._consistent_h()
 
-        rho*'s kernel is cut off smoothly (:func:`gsph.kernels.smooth_cut_wd`), so the rule
-        has a fixed point; should ``max_iter`` iterations not reach ``tol``, a change below
-        1e-3 is still accepted.
+    #: Relative tolerance of the smoothing lengths: each h_i solves h_i rho*_i(h_i)^(1/d) =
+    #: eta m_i^(1/d) to this residual (Phantom's default tolh is 1e-4, Price et al. 2018,
+    #: PASA 35, e031). With the adaptive softening the energy that the dh/dx terms miss is
+    #: of the order of this residual per step.
+    H_TOL = 1e-6
+    #: A residual below this takes its Newton step without a pass to check it before the
+    #: final one: Newton's error squares (the next residual was below 0.5 r^2 in Sedov,
+    #: Evrard and noisy boxes), so it lands within ``H_TOL``; the final pass checks it.
+    H_ONE_STEP = 1e-3
+    #: The neighbour search of the h iteration reaches (1 + H_MARGIN) times the kernel
+    #: support, so h may grow by that much before a new search.
+    H_MARGIN = 0.05
+    #: Passes of the smoothing-length iteration before :class:`SimulationError`.
+    H_MAX_ITER = 100
+
+    def _consistent_h(self, rows=None, dt=None):
+        """The smoothing lengths that solve h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) at the
+        current positions, to ``H_TOL`` (rho*_i depends on h_i alone, so each is a scalar
+        equation; Springel & Hernquist 2002, MNRAS 333, 649, §2; Price & Monaghan 2007,
+        MNRAS 374, 1347, §3).
+
+        Newton's method on f(h) = h rho*(h)^(1/d) - eta m^(1/d), f'(h) = rho*^(1/d) Omega
+        (Omega of :func:`gsph.hydro.density.density_sums`), kept inside the bracket of the
+        values already tried (bisection where Newton leaves it; f grows with h, Omega >= 0),
+        a step growing h at most twofold. It starts from the current h, or with ``dt`` (the
+        time since the fields of :meth:`_prepare` were computed, a number or one per row)
+        from h exp(dt div v / d), the continuity equation with their velocity divergence.
+        Each pass sums only the rows not yet converged (:func:`gsph.hydro.density.
+        smoothed_density_rows`), over a neighbour search reaching ``H_MARGIN`` beyond their
+        h (searched again when an h outgrows it); a row within ``H_ONE_STEP`` takes its
+        last step unchecked, and the final pass (a search at the new h and the sums of all
+        particles) checks it.
+
+        ``rows``: an int array of the real particles to iterate (default all); the others
+        keep their h. Returns the new h of all particles, and leaves the final pass's pairs
+        and rho, rho*, Omega (Omega with the dh/dx terms only) for :meth:`_prepare` and
+        :meth:`_update_gravity`: those a restart computes from the same state.
+        SimulationError if a particle does not converge in ``H_MAX_ITER`` passes, or has no
+        solution (too few particles in reach).
         """
-        for _ in range(max_iter):
-            f = self._prepare(gradients=False)
-            rel = np.abs(f.h_next / self.h - 1.0)
-            change = rel.max()
-            self.h = f.h_next
-            self._fields = None
-            if change < tol:
-                return
-        if change < 1e-3:
-            return
-        i = int(np.argmax(rel))
+        n, d = len(self.pos), self.dim
+        rule = self._h_rule
+        if rows is None:
+            rows = np.arange(n)
+        else:
+            rows = np.asarray(rows)
+            if rows.ndim != 1 or not np.issubdtype(rows.dtype, np.integer) or \
+                    (rows.size and (rows.min() < 0 or rows.max() >= n
+                                    or np.unique(rows).size < rows.size)):
+                raise ValueError(f"rows must be distinct indices of the {n} particles, got "
+                                 f"{rows!r}")
+        closed = (self.box.periodic | self.box.walls)[:d]
+        extent = np.where(closed, self.box.length[:d], np.ptp(self.pos[:, :d], axis=0))
+        h_max = 2.0 * float(np.sqrt(np.sum(extent ** 2))) / self._reach_factor
+
+        def search(h_of):
+            """Pairs within the reach of ``h_of``, and the real particle each searched
+            point (particles, mirror ghosts, periodic images) copies."""
+            reach = self._reach_factor * h_of
+            src = np.arange(n)
+            gpos = np.empty((0, 3))
+            if "boundaries" in self.plan:
+                gpos, _, parent, _ = self.box.ghosts(self.pos, self.vel, reach.max())
+                src = np.concatenate([src, parent])
+            pairs = self._find_pairs(np.concatenate([self.pos, gpos]), reach[src], n)
+            return pairs, np.concatenate([src, src[pairs.image_of]])
+
+        h = self.h.copy()
+        if dt is not None and self._fields is not None:
+            div_v = np.trace(self._fields.grad_v[rows], axis1=1, axis2=2)
+            h[rows] *= np.exp(np.asarray(dt) * div_v / d)
+        lo, hi = np.zeros(len(rows)), np.full(len(rows), np.inf)
+        unchecked = np.zeros(len(rows), bool)  # took a step that no pass has checked
+        todo = np.arange(len(rows))  # the rows iterated, as indices of ``rows``
+        h_search = near = failure = None
+        for _ in range(self.H_MAX_ITER):
+            if not todo.size:  # the final pass: the sums of all at h check the rows
+                pairs, copies = search(h)
+                omega = np.empty(n if self.gravity is not None and self.gravity.dh_terms
+                                 else 0)
+                rho, rho_star = self._density_sums(pairs, self.mass[copies], h[copies], n,
+                                                   omega)
+                res = h[rows] / smoothing_length(self.mass[rows], rho_star[rows], d,
+                                                 rule.eta) - 1.0
+                todo = np.flatnonzero(unchecked & ~(np.abs(res) < self.H_TOL))
+                if not todo.size:
+                    self._next_density = (pairs, rho, rho_star, omega)
+                    return h
+                unchecked[:] = False
+                sel = np.arange(near.n_pairs)
+                continue
+            idx = rows[todo]
+            if h_search is None or np.any(h[idx] > h_search[idx]):
+                h_search = (1.0 + self.H_MARGIN) * (h if h_search is None else
+                                                    np.maximum(h_search, h))
+                near, src = search(h_search)
+                mass = self.mass[src]
+                sel = np.arange(near.n_pairs)
+            slot = np.full(n, -1, np.int64)
+            slot[idx] = np.arange(len(idx))
+            own = near.owner
+            hit = (own >= 0) & (slot[np.maximum(own, 0)] >= 0)
+            sel = sel[hit[near.i[sel]] | hit[near.j[sel]]]
+            rho_star, omega = smoothed_density_rows(
+                len(sel), sel, near.i, near.j, near.pos, near.wrap, near.half, own, slot, idx,
+                mass, h[idx], rule.c_smooth, d, self._snorm, rule.kernel.q_max)
+            hh = h[idx]
+            res = hh / smoothing_length(self.mass[idx], rho_star, d, rule.eta) - 1.0
+            tried = (idx, hh, res)
+            low = res < 0  # f(h) = eta m^(1/d) res grows with h: the root is above
+            lo[todo] = np.where(low, hh, lo[todo])
+            hi[todo] = np.where(low, hi[todo], hh)
+            if np.any(low & (hh >= h_max)):
+                failure = (int(np.flatnonzero(low & (hh >= h_max))[0]), "has no solution: "
+                           "with every particle in reach its rho* is still too small (too "
+                           "few particles)")
+                break
+            with np.errstate(divide="ignore", invalid="ignore"):
+                new = np.minimum(hh - hh * res / ((1.0 + res) * omega), 2.0 * hh)
+            out = ~((new > lo[todo]) & (new < hi[todo]))  # NaN included
+            new[out] = np.where(np.isfinite(hi[todo]), 0.5 * (lo[todo] + hi[todo]),
+                                2.0 * hh)[out]
+            step = ~(np.abs(res) < self.H_TOL)
+            h[idx[step]] = np.minimum(new[step], h_max)
+            last = step & (np.abs(res) < self.H_ONE_STEP)
+            unchecked[todo[last]] = True
+            todo = todo[step & ~last]
+        else:
+            failure = (int(np.argmax(np.abs(tried[2]))),
+                       f"did not converge in {self.H_MAX_ITER} passes")
+        (idx, hh, res), (k, why) = tried, failure
+        i = int(idx[k])
         raise SimulationError(
-            f"the smoothing lengths did not converge at start-up (last relative change "
-            f"{change:.2e} after {max_iter} iterations, largest at particle {i}, id "
-            f"{self.ids[i]}, at {self.pos[i, :self.dim].tolist()}, mass {self.mass[i]:.3g}): "
-            "the iteration h = eta (m/rho*)^(1/d) does not settle where neighbouring masses "
-            "differ much (e.g. a contact set up with unequal masses); use (nearly) equal-mass "
-            "particles and set the density by the spacing, or grade the masses over several "
-            "particles")
+            f"the smoothing length of particle {i} (id {self.ids[i]}, at "
+            f"{self.pos[i, :d].tolist()}, h = {hh[k]:.4g}) {why}; residual h rho*^(1/d) / "
+            f"(eta m^(1/d)) - 1 = {res[k]:.2e}")
 
     def _check_spread(self):
         """ValueError if all particles share one coordinate along an open dimension (one
@@ -496,8 +625,15 @@ class Simulation:
                              "or periodic boundaries there")
 
     # ------------------------------------------------------------------ step
-    def _prepare(self, gradients=True):
-        """Ghosts, neighbours, density, gradients and signal speeds at the current state."""
+    def _prepare(self, gradients=True, rows=None, stale=None):
+        """Ghosts, neighbours, density, gradients and signal speeds at the current state.
+
+        ``rows`` (a mask of the real particles) sums the density, gradients and signal
+        speeds of those particles alone, over their pairs (``PairList.touching``); the
+        others take theirs from ``stale`` (``rho``, ``grad_rho``, ``grad_p``, ``grad_v``,
+        ``v_sig``: individual time steps' values of their last step; their pressure and
+        sound speed follow from their current u). ``h_next`` is then that of ``rows``.
+        """
         if self._fields is not None:
             return self._fields
         n = len(self.pos)
@@ -509,7 +645,7 @@ class Simulation:
             parent, flip = np.empty(0, np.int64), np.empty((0, 3))
         rho = None
         if self._next_density is not None:
-            pairs, rho, rho_star = self._next_density
+            pairs, rho, rho_star, _ = self._next_density
             self._next_density = None
         else:
             pairs = self._find_pairs(np.concatenate([self.pos, gpos]),
@@ -527,8 +663,11 @@ class Simulation:
                     parent, flip, self.dim, self.gamma, self._norm)
         rule = self._h_rule
         q_max = rule.kernel.q_max
+        sub = pairs if rows is None else pairs.touching(rows)
         if rho is None:
-            rho, rho_star = self._density_sums(pairs, f.mass, f.h, n, np.empty(0))
+            rho, rho_star = self._density_sums(sub, f.mass, f.h, n, np.empty(0))
+            if rows is not None:
+                rho = np.where(rows, rho, stale.rho)
         f.rho[:n] = rho
         f.p[:n] = (self.gamma - 1.0) * rho * self.u
         f.c[:n] = np.sqrt(self.gamma * f.p[:n] / rho)
@@ -537,11 +676,15 @@ class Simulation:
         if not gradients:
             return f
         f.v_sig = np.empty(n)
-        gradients_and_signal_speed(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
-                                   pairs.half, pairs.owner, n, f.mass, f.h, f.rho, f.p, f.c,
-                                   f.vel, self.dim, self._norm, q_max, rule.kernel.smooth,
+        gradients_and_signal_speed(sub.n_pairs, sub.i, sub.j, sub.pos, sub.wrap, sub.half,
+                                   sub.owner, n, f.mass, f.h, f.rho, f.p, f.c, f.vel,
+                                   self.dim, self._norm, q_max, rule.kernel.smooth,
                                    rule.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
+        if rows is not None:
+            old = ~rows
+            for name in ("grad_rho", "grad_p", "grad_v", "v_sig"):
+                getattr(f, name)[:n][old] = getattr(stale, name)[old]
         if rule.needs_gradients:
             f.copy_to_ghosts("grad_rho", "grad_p", "grad_v")
         f.pairs = pairs
@@ -578,17 +721,22 @@ class Simulation:
         >>> sorted(gsph.Simulation(gsph.problems.sod(n=20)).timestep_constraints())
         ['hydro']
         """
+        return {name: float(np.min(limit)) for name, limit in self._step_limits().items()}
+
+    def _step_limits(self):
+        """The step limits of :meth:`timestep_constraints` of every particle (arrays; the
+        cooling's, one for all, a float)."""
         out = {}
         if self.hydro is not None:
             f = self._prepare()
             n = f.n_real
             dx = (self.mass / f.rho[:n]) ** (1.0 / self.dim)
-            out["hydro"] = self.hydro.cfl * float(np.min(dx / f.v_sig))
+            out["hydro"] = self.hydro.cfl * (dx / f.v_sig)
         if self.gravity is not None:
             a = np.sqrt(np.einsum("ij,ij->i", self._g_acc, self._g_acc))
             soft = self.h if self.gravity.softening is None else self.gravity.softening
             with np.errstate(divide="ignore"):
-                out["gravity"] = self.GRAVITY_ETA * float(np.min(np.sqrt(soft / a)))
+                out["gravity"] = self.GRAVITY_ETA * np.sqrt(soft / a)
         if self.cooling is not None and getattr(self.cooling, "limit_dt", False):
             out["cooling"] = float(self.cooling.timestep(self._prepare().rho[:len(self.pos)],
                                                          self.u, self._species(), self.time))
@@ -607,10 +755,10 @@ class Simulation:
 
         With ``dh_terms`` (softening h, which evolves in a hydro run) the accelerations
         include the terms through dh/dx that conserve the energy
-        (:mod:`gsph.gravity.softening`).
-        Their neighbour pairs and densities are those of the next step's hydro (same
-        positions and h, and no ghosts, since gravity needs open boundaries):
-        :meth:`_prepare` reuses them.
+        (:mod:`gsph.gravity.softening`), over the neighbour pairs, rho* and Omega that
+        :meth:`_consistent_h` left (found here with the "lagged" rule, or at a restart):
+        those of the next step's hydro (same positions and h, and no ghosts, since gravity
+        needs open boundaries), which :meth:`_prepare` reuses.
         """
         if self.gravity is None:
             return
@@ -622,10 +770,12 @@ class Simulation:
         if adaptive:
             rule = self._h_rule
             n = len(self.pos)
-            pairs = self._find_pairs(self.pos, self._reach_factor * self.h, n)
-            omega = np.empty(n)
-            rho, rho_star = self._density_sums(pairs, self.mass, self.h, n, omega)
-            self._next_density = (pairs, rho, rho_star)
+            if self._next_density is None or not len(self._next_density[3]):
+                pairs = self._find_pairs(self.pos, self._reach_factor * self.h, n)
+                omega = np.empty(n)
+                rho, rho_star = self._density_sums(pairs, self.mass, self.h, n, omega)
+                self._next_density = (pairs, rho, rho_star, omega)
+            pairs, _, rho_star, omega = self._next_density
             self._g_acc += softening_accelerations(pairs, self.mass, self.h, rho_star, omega,
                                                    out[2], rule.c_smooth, self.dim,
                                                    self._snorm, rule.kernel.q_max)
@@ -653,10 +803,10 @@ class Simulation:
             dt = self._code_time(dt, "dt")
             if not (math.isfinite(dt) and dt > 0):
                 raise ValueError(f"dt must be a positive finite time step, got {dt!r}")
+        if self._timeline is not None:
+            return self._timeline.step(dt)
         n = len(self.pos)
-        saved = (self.pos.copy(), self.vel.copy(), self.u.copy(), self.h,
-                 None if self.abundances is None else self.abundances.copy(),
-                 getattr(self, "_g_acc", None), getattr(self, "_g_phi", None))
+        saved = self._saved_state()
         guard = self._interrupt
         try:
             if guard is not None:
@@ -680,7 +830,8 @@ class Simulation:
             if "boundaries" in self.plan:
                 self.box.wrap(self.pos, self.vel)
             if f is not None:
-                self.h = f.h_next
+                self.h = self._consistent_h(dt=dt) if self._h_rule.smoothing == "consistent" \
+                    else f.h_next
             if self.gravity is not None:
                 self._update_gravity()
                 self.vel += 0.5 * dt * self._g_acc
@@ -694,16 +845,33 @@ class Simulation:
             if self.chemistry is not None:
                 self.chemistry.apply(f.rho[:n], self.u, self.abundances, self.time, dt)
                 self._check_state(self.step_count + 1, self.time + dt, "chemistry")
+            self._check_guards(radiated)
         except BaseException:
             if guard is not None:
                 guard.abortable = False
-            (self.pos, self.vel, self.u, self.h, self.abundances, self._g_acc,
-             self._g_phi) = saved
-            self._fields = None
-            self._next_density = None
+            self._restore_state(saved)
             raise
         if guard is not None:
             guard.abortable = False
+        self.particle_updates += n
+        self._finish_step(dt, radiated)
+
+    def _saved_state(self):
+        """What :meth:`_restore_state` needs to undo a failed step."""
+        return (self.pos.copy(), self.vel.copy(), self.u.copy(), self.h,
+                None if self.abundances is None else self.abundances.copy(),
+                getattr(self, "_g_acc", None), getattr(self, "_g_phi", None),
+                self.particle_updates)
+
+    def _restore_state(self, saved):
+        """Return to the state of :meth:`_saved_state`."""
+        (self.pos, self.vel, self.u, self.h, self.abundances, self._g_acc,
+         self._g_phi, self.particle_updates) = saved
+        self._fields = None
+        self._next_density = None
+
+    def _finish_step(self, dt, radiated):
+        """Count a step of ``dt`` that took place and record the conserved quantities."""
         self._fields = None
         self.time += dt
         self.step_count += 1
@@ -748,6 +916,59 @@ class Simulation:
                                   f"{f'{self.u[i]:.3e} {unit}'.strip()} {when}; "
                                   f"{self._HINTS[after]}")
 
+    #: Default ``energy_tol`` of :meth:`run`: the largest drift of E_tot + E_radiated from
+    #: its initial value, relative to E_kin + E_th + |E_pot| at the start.
+    ENERGY_TOL = 0.1
+    #: The default h-collapse floor of :meth:`run` is the median h over
+    #: COLLAPSE_CONTRAST^(1/d): a particle below it is about this many times denser than
+    #: the median particle (equal masses).
+    COLLAPSE_CONTRAST = 1e9
+    #: ``(energy_tol, h_min)`` of the :meth:`run` in progress; None: the defaults.
+    _guards = None
+
+    def _check_guards(self, radiated=0.0):
+        """Raise SimulationError if the state a step reached has gone wrong (the guards of
+        :meth:`run`): E_tot + E_radiated has drifted from its initial value by more than
+        ``energy_tol`` of E_kin + E_th + |E_pot| at the start, or a smoothing length is
+        below the collapse floor. ``radiated``: the energy the cooling took out in the step,
+        not yet in ``E_radiated``."""
+        energy_tol, h_min = self._guards or (self.ENERGY_TOL, None)
+        m, d = self.mass, self.dim
+        i = int(np.argmin(self.h))
+        where = (f"particle {i} (id {self.ids[i]}, at {self.pos[i, :d].tolist()}, h = "
+                 f"{self.h[i]:.3e}, u = {self.u[i]:.3e})")
+        if self.hydro is not None and h_min != 0:
+            floor = h_min if h_min is not None else \
+                float(np.median(self.h)) * self.COLLAPSE_CONTRAST ** (-1.0 / d)
+            if self.h[i] < floor:
+                length = self.units.unit_string("length", d)
+                what = "h_min" if h_min is not None else \
+                    f"the median h / {self.COLLAPSE_CONTRAST:g}^(1/{d})"
+                raise SimulationError(
+                    f"the smoothing length of {where} collapsed below "
+                    f"{f'{floor:.3e} {length}'.strip()} ({what}) in the step from t = "
+                    f"{self._time_text(self.time)}: its particles clump far inside their "
+                    "kernels. Use a fixed softening, "
+                    "gsph.gravity.Tree(softening=...), or pass a smaller h_min to run() "
+                    "(0 turns the guard off)")
+        if energy_tol is None:
+            return
+        start = self._history[0]
+        e0, scale = start[7] + start[9], start[5] + start[6] + abs(start[8])
+        e = (0.5 * float(np.sum(m * np.einsum("ij,ij->i", self.vel, self.vel)))
+             + float(np.sum(m * self.u)) + self.E_radiated + radiated
+             + (0.5 * float(np.sum(m * self._g_phi)) if self.gravity is not None else 0.0))
+        drift = abs(e - e0) / scale
+        if drift > energy_tol:
+            energy = self.units.unit_string("energy", d)
+            raise SimulationError(
+                f"the total energy drifted by {drift:.3e} of E_kin + E_th + |E_pot| at the "
+                f"start ({f'{scale:.6g} {energy}'.strip()}) in the step from t = "
+                f"{self._time_text(self.time)}: E_tot + E_radiated = {e:.6g}, was {e0:.6g}, "
+                f"above energy_tol = {energy_tol:g}; the smallest h is that of {where}. Try "
+                "a smaller cfl, gravity with dh_terms=True or a fixed softening, or pass a "
+                "larger energy_tol to run() (None turns the guard off)")
+
     def _time_text(self, t, spec=".6g"):
         """A code-unit time as text in the run's units: '0.42 Myr' ('0.42' unit-free)."""
         if self.units.dimensionless:
@@ -775,7 +996,7 @@ class Simulation:
 
     def run(self, t_end, progress=None, max_steps=None, snapshot_every=None,
             snapshot_steps=None, snapshot_path="snapshot_{index:04d}.h5", checkpoint_path=None,
-            checkpoint_steps=None, checkpoint_wall=None):
+            checkpoint_steps=None, checkpoint_wall=None, energy_tol=ENERGY_TOL, h_min=None):
         """Advance to time ``t_end``, writing snapshots and checkpoints on the way.
 
         Parameters
@@ -803,6 +1024,16 @@ class Simulation:
             Where to write checkpoints (each replaces the previous one atomically).
         checkpoint_steps, checkpoint_wall : int, float, optional
             Checkpoint every this many steps, or every this many wall-clock seconds.
+        energy_tol : float or None
+            Energy guard: stop once E_tot + E_radiated (:meth:`diagnostics`) has drifted
+            from its initial value by more than this fraction of E_kin + E_th + |E_pot| at
+            the start (default ``ENERGY_TOL``, 0.1; None: no guard).
+        h_min : float or Quantity, optional
+            h-collapse guard: stop once a smoothing length falls below this length (0: no
+            guard). Default: the median h over ``COLLAPSE_CONTRAST``^(1/d), a particle about
+            1e9 times denser than the median one (1e-3 of the median h in 3D), which a
+            resolved flow does not reach but a clump of particles far inside their kernels
+            does.
 
         Notes
         -----
@@ -813,7 +1044,10 @@ class Simulation:
         last good state, writes a checkpoint of it (``checkpoint_path`` or
         ``<scene>-failed.chk``) and raises :class:`SimulationError` chained to the cause;
         so does a step limit below ``MIN_DT_FRACTION`` of the run's length (a stalled run,
-        which would need more than 1e9 steps).
+        which would need more than 1e9 steps), and so do the guards: like the tolerances in
+        the parameter file of Gadget or Phantom they are options of the run, given again
+        to the run() of a restart (they are not in the checkpoint; the initial energy is,
+        in the history); :meth:`step` called alone checks their defaults.
 
         Outputs: ``snapshot_every`` starts a schedule t_k = t0 + k every, t0 the current
         time, and writes the t0 snapshot at once (unless a snapshot of this time was just
@@ -851,6 +1085,15 @@ class Simulation:
                              f"{checkpoint_wall!r}")
         if (checkpoint_steps or checkpoint_wall) and checkpoint_path is None:
             raise ValueError("checkpoint_steps/checkpoint_wall need a checkpoint_path")
+        if energy_tol is not None and not (_is_real(energy_tol) and math.isfinite(energy_tol)
+                                           and energy_tol > 0):
+            raise ValueError(f"energy_tol must be a positive number or None, got "
+                             f"{energy_tol!r}")
+        if h_min is not None:
+            h_min = float(self.units.to_code(h_min, "length", name="h_min")) \
+                if hasattr(h_min, "unit") or hasattr(h_min, "units") else h_min
+            if not (_is_real(h_min) and math.isfinite(h_min) and h_min >= 0):
+                raise ValueError(f"h_min must be a length >= 0 or None, got {h_min!r}")
         if every is not None or snapshot_steps is not None:
             _check_snapshot_pattern(snapshot_path)
         if checkpoint_path is not None:  # where the last good state goes, before any step
@@ -870,13 +1113,15 @@ class Simulation:
             self._start_schedule(every)
         self.interrupted = False
         self._interrupt = DeferredInterrupt()
+        self._guards = (energy_tol, h_min)
         with self._interrupt as guard:
             try:
                 if every is not None and self._output_time(t_end) == self.time:
                     self._write_output(snapshot_path, scheduled=True)
                 while (self.time < t_end * (1 - 1e-14) and not guard.requested
                        and (max_steps is None or steps < max_steps)):
-                    limit = self.timestep()
+                    limit = self.timestep() if self._timeline is None else \
+                        self._timeline.block_limit()
                     if limit < self.MIN_DT_FRACTION * run_length:
                         self._raise_stalled(limit, run_length)
                     target = t_end if every is None else min(self._output_time(t_end), t_end)
@@ -907,6 +1152,7 @@ class Simulation:
                 self._stop(err, checkpoint_path)
             finally:
                 self._interrupt = None
+                self._guards = None
                 self.wall_time = _time.perf_counter() - start
                 self.steps_taken = steps
 

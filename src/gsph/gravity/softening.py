@@ -11,10 +11,12 @@ Monaghan 2007, MNRAS 374, 1347, §2-3). For the self-consistent h, dh_i/drho*_i 
     zeta_i = -(h_i / (d rho*_i Omega_i)) (1/m_i) dE_pot/dh_i,
 
 which is antisymmetric in each pair (momentum is conserved) and does the work
--sum_i dE_pot/dh_i dh_i/dt. A :class:`gsph.Simulation` computes h of step n + 1 from
-the rho* of step n (one iteration of h <- eta (m/rho*(h))^(1/d) per step), which follows
-the self-consistent h as the step shrinks, so the energy error left is first order in
-the step. W is rho*'s kernel, the Gaussian with a smooth cut-off Q
+-sum_i dE_pot/dh_i dh_i/dt. With the scheme's default ``smoothing="consistent"`` a
+:class:`gsph.Simulation` solves for that h at the positions of every step (Newton
+iteration to a relative residual ``Simulation.H_TOL`` = 1e-6), so the terms are those of
+the h the forces see and the energy error left is that of the kick-drift-kick step; with
+``"lagged"`` h of step n + 1 comes from the rho* of step n (one iteration per step), which
+adds an error first order in the step. W is rho*'s kernel, the Gaussian with a smooth cut-off Q
 (:func:`gsph.kernels.smooth_cut_wd`), whose gradient is grad_i W(r, w) = -2 (x_i - x_k) /
 w^2 c_s w^-d [exp(-r^2/w^2) - exp(-Q^2)].
 """

@@ -6,10 +6,13 @@ depend on the number of threads.
 
 References: Inutsuka (2002, JCP 179, 238) §4 (h from a smoothed density) and eq. (13)
 (Gaussian kernel); Kitajima, Inutsuka & Seno (2025, arXiv:2510.18251) for iterating h at
-start-up.
+start-up; Springel & Hernquist (2002, MNRAS 333, 649) §2 and Price & Monaghan (2007, MNRAS
+374, 1347) §3 for the Newton iteration of the self-consistent h (the per-row pass
+:func:`smoothed_density_rows`).
 """
 import math
 
+import numba
 import numpy as np
 from numba import prange
 
@@ -17,7 +20,20 @@ from .._jit import PAIR_CHUNK, hot_loop
 from ..kernels import gaussian_wd, smooth_cut_wd
 from ..neighbours import pair_vector
 
-__all__ = ["density_sums", "gradients_and_signal_speed", "smoothing_length"]
+__all__ = ["density_sums", "gradients_and_signal_speed", "smoothed_density_rows",
+           "smoothing_length"]
+
+
+@numba.njit(cache=True, inline="always")
+def _smoothed_term(r2, mo, hs, hsinvd, snorm, q2, e_cut, dim, with_omega):
+    """A neighbour's term of rho* and of the Omega sum of :func:`density_sums`: m_o W_s(r,
+    hs) and m_o W_s - m_o snorm hs^-d 2 q^2 g(q) / d (0 where W_s is or not
+    ``with_omega``), from the squared distance ``r2``."""
+    ws = mo * smooth_cut_wd(r2, hs, hsinvd, snorm, q2)
+    if not with_omega or ws == 0.0:
+        return ws, 0.0
+    qq = r2 / (hs * hs)
+    return ws, ws - mo * snorm * hsinvd * 2.0 * qq * (math.exp(-qq) - e_cut) / dim
 
 
 @hot_loop
@@ -75,12 +91,8 @@ def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim,
                     b[3 * side] = mo * smooth_cut_wd(r2, h[a], hinvd[a], norm, q2)
                 else:
                     b[3 * side] = mo * gaussian_wd(r2, h[a], hinvd[a], norm, q2)
-                ws = mo * smooth_cut_wd(r2, hs[a], hsinvd[a], snorm, q2)
-                b[3 * side + 1] = ws
-                if with_omega and ws != 0.0:
-                    qq = r2 / (hs[a] * hs[a])
-                    b[3 * side + 2] = ws - mo * snorm * hsinvd[a] * 2.0 * qq * (
-                        math.exp(-qq) - e_cut) / dim
+                b[3 * side + 1], b[3 * side + 2] = _smoothed_term(
+                    r2, mo, hs[a], hsinvd[a], snorm, q2, e_cut, dim, with_omega)
         for k in range(c0, c1):
             b = buf[k - c0]
             for side in range(2):
@@ -94,6 +106,61 @@ def density_sums(pi, pj, pos, wrap, half, owner, n_rows, mass, h, c_smooth, dim,
         for a in prange(n_rows):
             omega[a] = 1.0 - omega[a] / rho_star[a]
     return rho, rho_star
+
+
+@hot_loop
+def smoothed_density_rows(sel, pi, pj, pos, wrap, half, owner, slot, rows, mass, h, c_smooth,
+                          dim, snorm, q_max):
+    """rho* and Omega (as :func:`density_sums`) of the particles ``rows[s]`` with smoothing
+    lengths ``h[s]``, summed over only the pairs ``sel`` (indices into ``pi, pj``) of a
+    :class:`gsph.neighbours.PairList`: those with a member whose ``owner`` is a row
+    (``slot[owner]`` is its index s in ``rows``, -1 for the other particles). The pass of
+    the smoothing-length iteration: its cost is that of the rows' pairs. ``mass`` covers
+    every particle of the pair list (ghosts and images included).
+
+    Returns ``(rho_star, omega)``, one entry per row; with the same pairs and h the values
+    are bitwise those of :func:`density_sums` (the same terms in the same order)."""
+    n_slots = rows.shape[0]
+    rho_star = np.empty(n_slots)
+    omega = np.empty(n_slots)
+    q2 = q_max * q_max
+    e_cut = math.exp(-q2)
+    hs = np.empty(n_slots)
+    hsinvd = np.empty(n_slots)
+    for s in prange(n_slots):
+        hs[s] = c_smooth * h[s]
+        hsinvd[s] = hs[s] ** (-dim)
+        rho_star[s] = mass[rows[s]] * smooth_cut_wd(0.0, hs[s], hsinvd[s], snorm, q2)
+        omega[s] = rho_star[s]
+    npair = sel.shape[0]
+    buf = np.empty((min(PAIR_CHUNK, npair), 4))
+    for c0 in range(0, npair, PAIR_CHUNK):
+        c1 = min(c0 + PAIR_CHUNK, npair)
+        for kk in prange(c0, c1):
+            k = sel[kk]
+            i = pi[k]
+            j = pj[k]
+            rp = pair_vector(pos, wrap, half, i, j)[3]
+            b = buf[kk - c0]
+            for side in range(2):
+                a, o = (i, j) if side == 0 else (j, i)
+                s = slot[owner[a]] if owner[a] >= 0 else -1
+                if s >= 0:
+                    b[2 * side], b[2 * side + 1] = _smoothed_term(
+                        rp * rp, mass[o], hs[s], hsinvd[s], snorm, q2, e_cut, dim, True)
+                else:
+                    b[2 * side] = 0.0
+        for kk in range(c0, c1):
+            b = buf[kk - c0]
+            k = sel[kk]
+            for side in range(2):
+                a = owner[pi[k] if side == 0 else pj[k]]
+                if a >= 0 and slot[a] >= 0 and b[2 * side] != 0.0:
+                    rho_star[slot[a]] += b[2 * side]
+                    omega[slot[a]] += b[2 * side + 1]
+    for s in prange(n_slots):
+        omega[s] = 1.0 - omega[s] / rho_star[s]
+    return rho_star, omega
 
 
 def smoothing_length(mass, rho_star, dim, eta):

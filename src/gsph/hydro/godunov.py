@@ -154,7 +154,7 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
 @hot_loop
 def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                smooth, vel_drift, n_rows, mass, acc, work):
+                smooth, vel_drift, n_rows, mass, acc, work, schedule, shift):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
     wrap, half, owner``: the positions, images and term owners of their
@@ -170,6 +170,17 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     direction is that of x_i - x_j).
     A pair beyond both force kernels' reach (possible with c_smooth > sqrt2) is skipped.
 
+    Individual time steps (:mod:`gsph.timeline`): ``schedule`` (5, rows) holds, per row
+    (ghosts and images included), whether it starts a step now, the end tick of the step
+    it was in and of the step it takes, and in ``schedule[3, 0]``, ``schedule[4, 0]`` the
+    current tick and the length of a tick (all as float64, ticks exact integers). Then
+    only pairs with a member that starts are computed, over the time from the end of
+    their last interval, min(old ends), to the end of the new one, N = min(new ends)
+    (the half-step states over N - now), and ``acc``, ``work`` get impulses: the terms
+    times that time; ``shift`` (rows, 3) gets each impulse times (N - now) / 2, the
+    position offset that centres the kick on the pair's interval. An empty ``schedule``
+    (0 columns): one step ``dt`` for all pairs, rates out, ``shift`` untouched.
+
     Second order, ``predictor`` 0 (I02 §3.2): each side is its linear profile averaged over
     the domain of dependence c Δt next to the interface s*, evaluated at s* ± c Δt/2 and
     kept inside the pair segment. ``predictor`` 1 (MUSCL-Hancock, van Leer 1984; Toro 2009
@@ -181,9 +192,12 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     """
     q2 = q_max * q_max
     hdt = 0.5 * dt
+    individual = schedule.shape[1] > 0
     for a in prange(n_rows):
         for x in range(3):
             acc[a, x] = 0.0
+            if individual:
+                shift[a, x] = 0.0
         work[a] = 0.0
     e_cut = math.exp(-q2) if smooth else 0.0  # the smooth cut-off's gradient bracket
     kfac = np.empty(h.shape[0])  # norm (2 h^2)^(-d/2): W(sqrt2 h) = kfac exp(-r^2 / 2h^2)
@@ -192,15 +206,43 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     npair = pi.shape[0]
     g_out = np.empty((min(PAIR_CHUNK, npair), 3))
     w_out = np.empty(min(PAIR_CHUNK, npair))
+    s_out = np.empty((min(PAIR_CHUNK, npair) if individual else 0, 3))
+    no_w = np.empty(0)
     for c0 in range(0, npair, PAIR_CHUNK):
         c1 = min(c0 + PAIR_CHUNK, npair)
         for k in prange(c0, c1):
             q = k - c0
-            g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
-                pi[k], pj[k], pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
-                grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2,
-                e_cut, vel_drift)
+            i = pi[k]
+            j = pj[k]
+            if not individual:
+                g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
+                    i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
+                    grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor,
+                    c_shock, q2, e_cut, vel_drift)
+                continue
+            if schedule[0, i] == 0.0 and schedule[0, j] == 0.0:
+                g_out[q, 0] = g_out[q, 1] = g_out[q, 2] = w_out[q] = 0.0
+                s_out[q, 0] = s_out[q, 1] = s_out[q, 2] = 0.0
+                continue
+            now = schedule[3, 0]
+            tick = schedule[4, 0]
+            end = min(schedule[2, i], schedule[2, j])
+            span = (end - now) * tick
+            weight = (end - min(schedule[1, i], schedule[1, j])) * tick
+            gx, gy, gz, wq = _pair_flux(
+                i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v,
+                span, 0.5 * span, gamma, order, interp, solver, limiter, predictor, c_shock,
+                q2, e_cut, vel_drift)
+            g_out[q, 0] = weight * gx
+            g_out[q, 1] = weight * gy
+            g_out[q, 2] = weight * gz
+            w_out[q] = weight * wq
+            s_out[q, 0] = 0.5 * span * g_out[q, 0]
+            s_out[q, 1] = 0.5 * span * g_out[q, 1]
+            s_out[q, 2] = 0.5 * span * g_out[q, 2]
         scatter_pair_terms(c0, c1, pi, pj, owner, mass, g_out, w_out, acc, work)
+        if individual:
+            scatter_pair_terms(c0, c1, pi, pj, owner, mass, s_out, no_w, shift, work)
 
 
 @numba.njit(cache=True, inline="always")
@@ -426,6 +468,10 @@ class Godunov(Scheme):
         q_max sqrt2 h) and so does the cost.
     kernel : gsph.kernels.Gaussian
         The Gaussian kernel and its truncation radius.
+    smoothing : {"consistent", "lagged"}
+        "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
+        step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
+        of step n (the rule of configs written before the option).
 
     Examples
     --------
@@ -437,7 +483,7 @@ class Godunov(Scheme):
 
     def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
                  c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None,
-                 predictor="characteristic"):
+                 predictor="characteristic", smoothing="consistent"):
         if isinstance(order, bool) or not isinstance(order, numbers.Integral) \
                 or order not in (1, 2):
             raise ValueError(f"order must be 1 or 2 (an int), got {order!r}")
@@ -446,7 +492,7 @@ class Godunov(Scheme):
         self.limiter = check_choice("limiter", limiter, LIMITERS)
         self.predictor = check_choice("predictor", predictor, PREDICTORS)
         self.c_shock = check_number("c_shock", c_shock, 0.0, math.inf)
-        self._set_common(cfl, eta, c_smooth, kernel)
+        self._set_common(cfl, eta, c_smooth, kernel, smoothing)
         self.order = int(order)
         self.riemann = str(riemann)
 
@@ -480,10 +526,28 @@ class Godunov(Scheme):
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
                     self.kernel.q_max, self.kernel.smooth, vel_drift, n_rows, state.mass, acc,
-                    work)
+                    work, np.empty((5, 0)), acc)
         return acc, work
+
+    def impulses(self, pairs, state, schedule, n_rows, vel_drift):
+        """Streamed pair pass of individual time steps (:mod:`gsph.timeline`): velocity
+        impulses ``dv``, minus the specific energy changes ``work`` and position offsets
+        ``shift`` of the first ``n_rows`` particles from the pairs with a member that
+        starts a step (``schedule``: see :func:`pair_fluxes`)."""
+        dv = np.empty((n_rows, 3))
+        work = np.empty(n_rows)
+        shift = np.empty((n_rows, 3))
+        pair_fluxes(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
+                    pairs.owner, state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
+                    state.grad_p, state.grad_v, 0.0, state.gamma, self.order,
+                    INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
+                    PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
+                    self.kernel.q_max, self.kernel.smooth, vel_drift, n_rows, state.mass, dv,
+                    work, schedule, shift)
+        return dv, work, shift
 
     def __repr__(self):
         extra = "" if self.predictor == "characteristic" else f", predictor={self.predictor!r}"
+        extra += "" if self.smoothing == "consistent" else f", smoothing={self.smoothing!r}"
         return (f"Godunov(order={self.order}, interpolation={self.interpolation!r}, "
                 f"riemann={self.riemann!r}, limiter={self.limiter!r}, cfl={self.cfl}{extra})")

@@ -6,10 +6,16 @@ import numbers
 
 from ..kernels import Gaussian
 
-__all__ = ["Scheme", "C_SMOOTH_MAX"]
+__all__ = ["Scheme", "C_SMOOTH_MAX", "SMOOTHING"]
 
 #: Largest rho* width factor (Inutsuka 2002 §4 uses 1-2).
 C_SMOOTH_MAX = 2.0
+
+#: Smoothing-length rules: "consistent", h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at the
+#: positions of every step (Newton iteration; Springel & Hernquist 2002, Price & Monaghan
+#: 2007); "lagged", h of step n + 1 = eta (m / rho*)^(1/d) with rho* of step n (one
+#: iteration per step, the rule before the consistent one; configs without the key).
+SMOOTHING = ("consistent", "lagged")
 
 
 def check_number(name, value, lo, hi, lo_open=True):
@@ -37,19 +43,21 @@ class Scheme:
 
     Subclasses set ``name``, implement ``accelerations(pairs, state, dt, n_rows) ->
     (acc, work)``, ``needs_gradients`` and ``config()`` (a dict with ``scheme``, the
-    options, ``kernel`` and ``q_max``), and call :meth:`_set_common`.
+    options, and the common part :meth:`_kernel_config`), and call :meth:`_set_common`.
     """
 
     name = None
 
-    def _set_common(self, cfl, eta, c_smooth, kernel):
+    def _set_common(self, cfl, eta, c_smooth, kernel, smoothing="consistent"):
         """cfl in (0, 1]; h = eta (m/rho*)^(1/d), rho* summed with width c_smooth h
         (c_smooth in (0, 2], I02's range; the neighbour reach is q_max max(sqrt2, c_smooth) h,
-        :attr:`reach_factor`); the Gaussian kernel
-        (the density and gradient loops are written for it)."""
+        :attr:`reach_factor`), solved each step by the rule ``smoothing`` (one of
+        :data:`SMOOTHING`); the Gaussian kernel (the density and gradient loops are written
+        for it)."""
         self.cfl = check_number("cfl", cfl, 0.0, 1.0)
         self.eta = check_number("eta", eta, 0.0, math.inf)
         self.c_smooth = check_number("c_smooth", c_smooth, 0.0, C_SMOOTH_MAX)
+        self.smoothing = smoothing
         kernel = Gaussian() if kernel is None else kernel
         if not isinstance(kernel, Gaussian):
             raise TypeError(f"{type(self).__name__} needs the Gaussian kernel "
@@ -58,12 +66,23 @@ class Scheme:
                             "both schemes share are written for it")
         self.kernel = kernel
 
+    @property
+    def smoothing(self):
+        """The smoothing-length rule, one of :data:`SMOOTHING` ("consistent" by default)."""
+        return self._smoothing
+
+    @smoothing.setter
+    def smoothing(self, value):
+        self._smoothing = check_choice("smoothing", value, SMOOTHING)
+
     def _kernel_config(self):
-        """The kernel's part of ``config()``: its name and q_max, and ``cut`` if smooth (so
-        that the configs of sharp kernels stay as they were)."""
+        """The part of ``config()`` every scheme shares: the kernel's name and q_max, and
+        ``cut`` if smooth (so that the configs of sharp kernels stay as they were), and the
+        ``smoothing`` rule."""
         out = dict(kernel=self.kernel.name, q_max=self.kernel.q_max)
         if self.kernel.smooth:
             out["cut"] = self.kernel.cut
+        out["smoothing"] = self.smoothing
         return out
 
     @property
@@ -74,11 +93,14 @@ class Scheme:
 
     @classmethod
     def from_config(cls, cfg):
-        """Inverse of ``config()``; ValueError naming any missing or unknown key."""
+        """Inverse of ``config()``; ValueError naming any missing or unknown key. A config
+        without ``smoothing`` (written before the consistent rule) gets "lagged", the rule
+        it was run with, so that its checkpoints restart bit-exact."""
         valid = ["scheme"] + [k for k in inspect.signature(cls).parameters
-                              if k != "kernel"] + ["kernel", "q_max"]
+                              if k not in ("kernel", "smoothing")] + ["kernel", "q_max"]
         missing = [k for k in valid if k not in cfg]
-        unknown = sorted(set(cfg) - set(valid) - {"cut"})  # "cut": only a smooth kernel's
+        # "cut": only a smooth kernel's; "smoothing": not in configs before it
+        unknown = sorted(set(cfg) - set(valid) - {"cut", "smoothing"})
         if missing or unknown:
             wrong = [f"{what} {keys}" for what, keys in (("missing", missing),
                                                           ("unknown", unknown)) if keys]
@@ -88,4 +110,6 @@ class Scheme:
         if cfg["kernel"] != Gaussian.name:
             raise ValueError(f"kernel must be {Gaussian.name!r}, got {cfg['kernel']!r}")
         opts = {k: cfg[k] for k in valid if k not in ("scheme", "kernel", "q_max", "cut")}
-        return cls(kernel=Gaussian(q_max=cfg["q_max"], cut=cfg.get("cut", "sharp")), **opts)
+        scheme = cls(kernel=Gaussian(q_max=cfg["q_max"], cut=cfg.get("cut", "sharp")), **opts)
+        scheme.smoothing = cfg.get("smoothing", "lagged")
+        return scheme

@@ -134,6 +134,10 @@ class StandardSPH(Scheme):
         (as in :class:`gsph.hydro.Godunov`).
     kernel : gsph.kernels.Gaussian
         The kernel W ~ exp(-r^2/h^2) truncated at q_max h.
+    smoothing : {"consistent", "lagged"}
+        "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
+        step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
+        of step n (the rule of configs written before the option).
 
     Examples
     --------
@@ -148,11 +152,11 @@ class StandardSPH(Scheme):
     name = "sph"
 
     def __init__(self, alpha=1.0, beta=2.0, switch=None, cfl=0.3, eta=1.0,
-                 c_smooth=math.sqrt(2.0), kernel=None):
+                 c_smooth=math.sqrt(2.0), kernel=None, smoothing="consistent"):
         self.alpha = check_number("alpha", alpha, 0.0, math.inf, lo_open=False)
         self.beta = check_number("beta", beta, 0.0, math.inf, lo_open=False)
         self.switch = check_choice("viscosity switch", switch, SWITCHES)
-        self._set_common(cfl, eta, c_smooth, kernel)
+        self._set_common(cfl, eta, c_smooth, kernel, smoothing)
 
     @property
     def needs_gradients(self):
@@ -198,5 +202,6 @@ class StandardSPH(Scheme):
         return acc, work
 
     def __repr__(self):
+        extra = "" if self.smoothing == "consistent" else f", smoothing={self.smoothing!r}"
         return (f"StandardSPH(alpha={self.alpha}, beta={self.beta}, switch={self.switch!r}, "
-                f"cfl={self.cfl})")
+                f"cfl={self.cfl}{extra})")

@@ -49,7 +49,8 @@ def write_checkpoint(sim, path, overwrite=False):
                       "box": sim.box.config(), "reference": sim.scene.reference,
                       "t_end": sim.scene.t_end},
             "hydro": None if sim.hydro is None else sim.hydro.config(),
-            "units": sim.units.config(), "outputs": dict(sim._outputs)}
+            "units": sim.units.config(), "outputs": dict(sim._outputs),
+            "timesteps": sim.timesteps, "particle_updates": sim.particle_updates}
     if sim.cooling is not None:
         meta["E_radiated"] = sim.E_radiated
     for name in ("gravity", "cooling", "chemistry"):
@@ -138,7 +139,7 @@ def _meta(f, path):
             raise ValueError(f"{path}: checkpoint {key} = {val!r}; it must be a finite "
                              "number >= 0")
     n = meta["step_count"]
-    if not isinstance(n, numbers.Integral) or isinstance(n, bool) or n < 0:
+    if not _is_count(n):
         raise ValueError(f"{path}: checkpoint step_count = {n!r}; it must be an integer >= 0")
     _check_outputs(meta, path)
     return meta
@@ -149,11 +150,22 @@ def _is_number(val):
     return isinstance(val, numbers.Real) and not isinstance(val, bool) and np.isfinite(val)
 
 
+def _is_count(val):
+    """An integer >= 0, not a bool."""
+    return isinstance(val, numbers.Integral) and not isinstance(val, bool) and val >= 0
+
+
 def _check_outputs(meta, path):
     """Refuse an invalid ``E_radiated`` or output schedule (see the module docstring)."""
     if "E_radiated" in meta and not _is_number(meta["E_radiated"]):
         raise ValueError(f"{path}: checkpoint E_radiated = {meta['E_radiated']!r}; it must "
                          "be a finite number")
+    if meta.get("timesteps", "global") not in ("global", "individual"):
+        raise ValueError(f"{path}: checkpoint timesteps = {meta['timesteps']!r}; expected "
+                         "'global' or 'individual'")
+    if not _is_count(meta.get("particle_updates", 0)):
+        raise ValueError(f"{path}: checkpoint particle_updates = "
+                         f"{meta['particle_updates']!r}; it must be an integer >= 0")
     out = meta.get("outputs", {})
     if not (isinstance(out, dict) and _valid_schedule(out)):
         raise ValueError(f"{path}: checkpoint outputs = {out!r}; expected non-negative "
@@ -166,8 +178,7 @@ def _valid_schedule(out):
     counts = [out.get(k, 0) for k in ("index", "next")]
     last, t0, every = (out.get(k) for k in ("last_time", "t0", "every"))
     return (set(out) <= {"index", "last_time", "t0", "every", "next"}
-            and all(isinstance(c, numbers.Integral) and not isinstance(c, bool) and c >= 0
-                    for c in counts)
+            and all(_is_count(c) for c in counts)
             and all(t is None or _is_number(t) for t in (last, t0, every))
             and (t0 is None) == (every is None) and (every is None or every > 0))
 
