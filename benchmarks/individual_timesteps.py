@@ -77,7 +77,7 @@ def run_case(name, scene, t_end, **options):
 
 
 def main(quick=False):
-    n2, n3, ne = (32, 16, 500) if quick else (64, 24, 2000)
+    n2, n3, ne = (32, 16, 500) if quick else (64, 24, 1000)
     run_case("warm-up", gsph.problems.sedov(n=16, dim=2), 0.01)
     results = {"numba_threads": numba.get_num_threads()}
     cases = {

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import gsph
-import gsph.simulation as simmod
+import gsph.timeline as timeline
 from conftest import periodic_box
 
 STATE = ("pos", "vel", "u", "h", "mass", "ids")
@@ -81,7 +81,7 @@ def test_crash_during_a_write_leaves_the_previous_files(tmp_path, monkeypatch):
 
 
 def _fail_on_call(monkeypatch, k, action):
-    original = simmod.time_centred_update
+    original = timeline.time_centred_update
     calls = {"n": 0}
 
     def patched(*args):
@@ -90,7 +90,7 @@ def _fail_on_call(monkeypatch, k, action):
         if calls["n"] == k:
             action(args)
 
-    monkeypatch.setattr(simmod, "time_centred_update", patched)
+    monkeypatch.setattr(timeline, "time_centred_update", patched)
 
 
 def test_ctrl_c_writes_a_checkpoint_and_stops_cleanly(tmp_path, monkeypatch, reference):

@@ -98,10 +98,54 @@ def test_tree_matches_direct_on_plummer():
     ref, ref_phi = Direct().compute(pos, mass, h, targets=idx)
     acc, phi = Tree().compute(pos, mass, h, targets=idx)
     err = rel_err(acc, ref)
-    assert np.median(err) <= 1e-3 and np.percentile(err, 99) <= 5e-3
+    # measured 4.6e-4, 2.9e-3 and 4.3e-4
+    assert np.median(err) <= 7e-4 and np.percentile(err, 99) <= 4e-3
     assert np.max(np.abs(phi / ref_phi - 1.0)) < 1e-3
-    full = Tree().accelerations(pos, mass, h)  # all targets: same per-target sums
-    assert np.array_equal(full[idx], acc)
+    # all targets, or any subset in any order with repeats: the same sums bitwise
+    full, full_phi = Tree().compute(pos, mass, h)
+    assert np.array_equal(full[idx], acc) and np.array_equal(full_phi[idx], phi)
+    some = np.r_[idx[::-7], idx[3]]
+    sub, sub_phi = Tree().compute(pos, mass, h, targets=some)
+    assert np.array_equal(sub, full[some]) and np.array_equal(sub_phi, full_phi[some])
+    none = Tree().compute(pos, mass, h, targets=[])
+    assert none[0].shape == (0, 3) and none[1].shape == (0,)
+
+
+def test_tree_at_tiny_theta_is_the_direct_sum():
+    """At theta = 1e-3 only nodes of one or two particles are taken whole (as point
+    masses), so the tree sums the direct sum's pairs: Newtonian ones (tiny h, the
+    vectorised point-mass loops) and softened ones (h = 0.3 for 10% of the particles, the
+    exact pair law), and differs from it only where a pair between 4 H and 6.5 H is taken
+    as Newtonian (5e-7 of that pair's term; 4e-10 of |a| here, measured)."""
+    rng = np.random.default_rng(7)
+    n = 2000
+    pos = rng.normal(size=(n, 3))
+    mass = rng.uniform(0.5, 1.5, n) / n
+    h = np.where(rng.random(n) < 0.1, 0.3, 1e-4)
+    acc, phi = Tree(theta=1e-3).compute(pos, mass, h)
+    ref, ref_phi = Direct().compute(pos, mass, h)
+    assert np.max(np.abs(acc - ref) / np.linalg.norm(ref, axis=1)[:, None]) < 3e-9
+    assert np.max(np.abs(phi / ref_phi - 1.0)) < 1e-10
+    # tiny h everywhere: the error falls at least as theta^3 (quadrupoles; monopoles'
+    # theta^2 would give a ratio of 4): measured 6.3e-6 at 0.2 and 1.1e-4 at 0.4
+    errs = [np.median(rel_err(Tree(theta=t).accelerations(pos, mass, 1e-4),
+                              Direct().accelerations(pos, mass, 1e-4))) for t in (0.2, 0.4)]
+    assert errs[0] < 1e-5 and 8 < errs[1] / errs[0] < 32
+
+
+def test_tree_groups_are_runs_of_siblings():
+    """Target groups tile the Morton-sorted particles, each at most group_size (or one
+    leaf), and merged siblings fill them: the mean is over half of group_size."""
+    from gsph.gravity.tree import _build, _groups, _morton_keys
+    pos, _ = plummer_cloud(20000)
+    keys = np.sort(_morton_keys(pos))
+    for leaf_size, group_size in ((12, 32), (12, 64), (16, 8)):
+        start, end, skip, leaf, parent = _build(keys, leaf_size)
+        lo, hi = _groups(start, end, skip, leaf, parent, group_size)
+        assert lo[0] == 0 and hi[-1] == len(pos) and np.array_equal(lo[1:], hi[:-1])
+        assert np.all(hi - lo <= max(group_size, leaf_size))
+        if group_size > leaf_size:
+            assert np.mean(hi - lo) > 0.6 * group_size
 
 
 def test_tree_uses_exact_pair_law_at_short_range():
@@ -139,9 +183,12 @@ def test_softening_derivative_matches_finite_differences():
 
 
 @pytest.mark.slow
-def test_tree_default_theta_on_plummer_1e5():
+@pytest.mark.parametrize("scene", ["plummer", "cube"])
+def test_tree_default_theta_on_1e5(scene):
     n = 100000
     pos, rng = plummer_cloud(n, seed=5)
+    if scene == "cube":
+        pos = rng.random((n, 3))
     mass = np.full(n, 1.0 / n)
     idx = rng.choice(n, 3000, replace=False)
     err = rel_err(Tree().accelerations(pos, mass, 1e-3, targets=idx),
@@ -156,12 +203,15 @@ rng = np.random.default_rng(4)
 pos = rng.normal(size=(30000, 3))
 acc, phi, dphi_dh = Tree().compute(pos, rng.uniform(0.5, 1, 30000),
                                    rng.uniform(0.01, 0.1, 30000), dphi_dh=True)
-np.savez(sys.argv[1], acc=acc, phi=phi, dphi_dh=dphi_dh)
+# tiny softening: the vectorised point-mass and multipole loops carry the sums
+fast, fast_phi = Tree(theta=0.5).compute(pos, 1.0, 1e-4, targets=np.arange(0, 30000, 3))
+np.savez(sys.argv[1], acc=acc, phi=phi, dphi_dh=dphi_dh, fast=fast, fast_phi=fast_phi)
 """
 
 
 def test_tree_bitwise_identical_for_1_and_2_threads(tmp_path):
-    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["acc", "phi", "dphi_dh"])
+    assert_thread_independent(THREAD_SCRIPT, tmp_path, ["acc", "phi", "dphi_dh", "fast",
+                                                         "fast_phi"])
 
 
 @pytest.mark.parametrize("solver", [Direct(), Tree()])

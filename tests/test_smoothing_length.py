@@ -7,6 +7,7 @@ import pytest
 
 import gsph
 import gsph.simulation as simmod
+import gsph.smoothing as smoothing
 from conftest import assert_thread_independent, periodic_box
 
 TOL = gsph.Simulation.H_TOL
@@ -58,8 +59,8 @@ def test_rows_iterate_only_their_particles(dim, monkeypatch):
         sim.box.wrap(sim.pos, sim.vel)
     sim._fields = sim._next_density = None
     work = []
-    kernel = simmod.smoothed_density_rows
-    monkeypatch.setattr(simmod, "smoothed_density_rows",
+    kernel = smoothing.smoothed_density_rows
+    monkeypatch.setattr(smoothing, "smoothed_density_rows",
                         lambda w, *a: work.append(w) or kernel(w, *a))
     rows = np.arange(0, len(sim.pos), 20)
     before = sim.h.copy()

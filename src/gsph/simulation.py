@@ -10,16 +10,16 @@ import numpy as np
 from ._interrupt import DeferredInterrupt, caused_by_interrupt
 from .boundaries import Box
 from .gravity.softening import softening_accelerations
-from .hydro.density import (density_sums, gradients_and_signal_speed, smoothed_density_rows,
-                            smoothing_length)
+from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_length
 from .hydro import SCHEMES
 from .hydro import from_config as hydro_from_config
-from .hydro.godunov import Godunov, time_centred_update
+from .hydro.godunov import Godunov
 from .neighbours import find_pairs
 from .particles import Particles, first_duplicate
 from .scene import Scene
-from .timeline import IndividualSteps
-from .timeline import IndividualSteps
+from .guards import check_guards
+from .smoothing import H_MARGIN, H_MAX_ITER, H_ONE_STEP, H_TOL, consistent_h
+from .timeline import GlobalSteps, IndividualSteps
 
 __all__ = ["Simulation", "SimulationError"]
 
@@ -331,7 +331,7 @@ class Simulation:
         if timesteps not in ("global", "individual"):
             raise ValueError(f"timesteps must be 'global' or 'individual', got {timesteps!r}")
         self.timesteps = timesteps
-        self._timeline = IndividualSteps(self) if timesteps == "individual" else None
+        self._timeline = (IndividualSteps if timesteps == "individual" else GlobalSteps)(self)
         self.particle_updates = 0
         if "boundaries" in self.plan:  # start inside the box; step() keeps it so
             self.box.wrap(self.pos, self.vel)
@@ -474,142 +474,14 @@ class Simulation:
         start-up too)."""
         self.h = self._consistent_h()
 
-    #: Relative tolerance of the smoothing lengths: each h_i solves h_i rho*_i(h_i)^(1/d) =
-    #: eta m_i^(1/d) to this residual (Phantom's default tolh is 1e-4, Price et al. 2018,
-    #: PASA 35, e031). With the adaptive softening the energy that the dh/dx terms miss is
-    #: of the order of this residual per step.
-    H_TOL = 1e-6
-    #: A residual below this takes its Newton step without a pass to check it before the
-    #: final one: Newton's error squares (the next residual was below 0.5 r^2 in Sedov,
-    #: Evrard and noisy boxes), so it lands within ``H_TOL``; the final pass checks it.
-    H_ONE_STEP = 1e-3
-    #: The neighbour search of the h iteration reaches (1 + H_MARGIN) times the kernel
-    #: support, so h may grow by that much before a new search.
-    H_MARGIN = 0.05
-    #: Passes of the smoothing-length iteration before :class:`SimulationError`.
-    H_MAX_ITER = 100
+    #: The tolerance and iteration limits of :mod:`gsph.smoothing`.
+    H_TOL, H_ONE_STEP, H_MARGIN, H_MAX_ITER = H_TOL, H_ONE_STEP, H_MARGIN, H_MAX_ITER
 
     def _consistent_h(self, rows=None, dt=None):
-        """The smoothing lengths that solve h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) at the
-        current positions, to ``H_TOL`` (rho*_i depends on h_i alone, so each is a scalar
-        equation; Springel & Hernquist 2002, MNRAS 333, 649, §2; Price & Monaghan 2007,
-        MNRAS 374, 1347, §3).
-
-        Newton's method on f(h) = h rho*(h)^(1/d) - eta m^(1/d), f'(h) = rho*^(1/d) Omega
-        (Omega of :func:`gsph.hydro.density.density_sums`), kept inside the bracket of the
-        values already tried (bisection where Newton leaves it; f grows with h, Omega >= 0),
-        a step growing h at most twofold. It starts from the current h, or with ``dt`` (the
-        time since the fields of :meth:`_prepare` were computed, a number or one per row)
-        from h exp(dt div v / d), the continuity equation with their velocity divergence.
-        Each pass sums only the rows not yet converged (:func:`gsph.hydro.density.
-        smoothed_density_rows`), over a neighbour search reaching ``H_MARGIN`` beyond their
-        h (searched again when an h outgrows it); a row within ``H_ONE_STEP`` takes its
-        last step unchecked, and the final pass (a search at the new h and the sums of all
-        particles) checks it.
-
-        ``rows``: an int array of the real particles to iterate (default all); the others
-        keep their h. Returns the new h of all particles, and leaves the final pass's pairs
-        and rho, rho*, Omega (Omega with the dh/dx terms only) for :meth:`_prepare` and
-        :meth:`_update_gravity`: those a restart computes from the same state.
-        SimulationError if a particle does not converge in ``H_MAX_ITER`` passes, or has no
-        solution (too few particles in reach).
-        """
-        n, d = len(self.pos), self.dim
-        rule = self._h_rule
-        if rows is None:
-            rows = np.arange(n)
-        else:
-            rows = np.asarray(rows)
-            if rows.ndim != 1 or not np.issubdtype(rows.dtype, np.integer) or \
-                    (rows.size and (rows.min() < 0 or rows.max() >= n
-                                    or np.unique(rows).size < rows.size)):
-                raise ValueError(f"rows must be distinct indices of the {n} particles, got "
-                                 f"{rows!r}")
-        closed = (self.box.periodic | self.box.walls)[:d]
-        extent = np.where(closed, self.box.length[:d], np.ptp(self.pos[:, :d], axis=0))
-        h_max = 2.0 * float(np.sqrt(np.sum(extent ** 2))) / self._reach_factor
-
-        def search(h_of):
-            """Pairs within the reach of ``h_of``, and the real particle each searched
-            point (particles, mirror ghosts, periodic images) copies."""
-            reach = self._reach_factor * h_of
-            src = np.arange(n)
-            gpos = np.empty((0, 3))
-            if "boundaries" in self.plan:
-                gpos, _, parent, _ = self.box.ghosts(self.pos, self.vel, reach.max())
-                src = np.concatenate([src, parent])
-            pairs = self._find_pairs(np.concatenate([self.pos, gpos]), reach[src], n)
-            return pairs, np.concatenate([src, src[pairs.image_of]])
-
-        h = self.h.copy()
-        if dt is not None and self._fields is not None:
-            div_v = np.trace(self._fields.grad_v[rows], axis1=1, axis2=2)
-            h[rows] *= np.exp(np.asarray(dt) * div_v / d)
-        lo, hi = np.zeros(len(rows)), np.full(len(rows), np.inf)
-        unchecked = np.zeros(len(rows), bool)  # took a step that no pass has checked
-        todo = np.arange(len(rows))  # the rows iterated, as indices of ``rows``
-        h_search = near = failure = None
-        for _ in range(self.H_MAX_ITER):
-            if not todo.size:  # the final pass: the sums of all at h check the rows
-                pairs, copies = search(h)
-                omega = np.empty(n if self.gravity is not None and self.gravity.dh_terms
-                                 else 0)
-                rho, rho_star = self._density_sums(pairs, self.mass[copies], h[copies], n,
-                                                   omega)
-                res = h[rows] / smoothing_length(self.mass[rows], rho_star[rows], d,
-                                                 rule.eta) - 1.0
-                todo = np.flatnonzero(unchecked & ~(np.abs(res) < self.H_TOL))
-                if not todo.size:
-                    self._next_density = (pairs, rho, rho_star, omega)
-                    return h
-                unchecked[:] = False
-                sel = np.arange(near.n_pairs)
-                continue
-            idx = rows[todo]
-            if h_search is None or np.any(h[idx] > h_search[idx]):
-                h_search = (1.0 + self.H_MARGIN) * (h if h_search is None else
-                                                    np.maximum(h_search, h))
-                near, src = search(h_search)
-                mass = self.mass[src]
-                sel = np.arange(near.n_pairs)
-            slot = np.full(n, -1, np.int64)
-            slot[idx] = np.arange(len(idx))
-            own = near.owner
-            hit = (own >= 0) & (slot[np.maximum(own, 0)] >= 0)
-            sel = sel[hit[near.i[sel]] | hit[near.j[sel]]]
-            rho_star, omega = smoothed_density_rows(
-                len(sel), sel, near.i, near.j, near.pos, near.wrap, near.half, own, slot, idx,
-                mass, h[idx], rule.c_smooth, d, self._snorm, rule.kernel.q_max)
-            hh = h[idx]
-            res = hh / smoothing_length(self.mass[idx], rho_star, d, rule.eta) - 1.0
-            tried = (idx, hh, res)
-            low = res < 0  # f(h) = eta m^(1/d) res grows with h: the root is above
-            lo[todo] = np.where(low, hh, lo[todo])
-            hi[todo] = np.where(low, hi[todo], hh)
-            if np.any(low & (hh >= h_max)):
-                failure = (int(np.flatnonzero(low & (hh >= h_max))[0]), "has no solution: "
-                           "with every particle in reach its rho* is still too small (too "
-                           "few particles)")
-                break
-            with np.errstate(divide="ignore", invalid="ignore"):
-                new = np.minimum(hh - hh * res / ((1.0 + res) * omega), 2.0 * hh)
-            out = ~((new > lo[todo]) & (new < hi[todo]))  # NaN included
-            new[out] = np.where(np.isfinite(hi[todo]), 0.5 * (lo[todo] + hi[todo]),
-                                2.0 * hh)[out]
-            step = ~(np.abs(res) < self.H_TOL)
-            h[idx[step]] = np.minimum(new[step], h_max)
-            last = step & (np.abs(res) < self.H_ONE_STEP)
-            unchecked[todo[last]] = True
-            todo = todo[step & ~last]
-        else:
-            failure = (int(np.argmax(np.abs(tried[2]))),
-                       f"did not converge in {self.H_MAX_ITER} passes")
-        (idx, hh, res), (k, why) = tried, failure
-        i = int(idx[k])
-        raise SimulationError(
-            f"the smoothing length of particle {i} (id {self.ids[i]}, at "
-            f"{self.pos[i, :d].tolist()}, h = {hh[k]:.4g}) {why}; residual h rho*^(1/d) / "
-            f"(eta m^(1/d)) - 1 = {res[k]:.2e}")
+        """The self-consistent h of all particles, iterated for ``rows`` (default all;
+        ``dt``: the time since the fields were computed, for the predictor):
+        :func:`gsph.smoothing.consistent_h`."""
+        return consistent_h(self, rows, dt)
 
     def _check_spread(self):
         """ValueError if all particles share one coordinate along an open dimension (one
@@ -781,80 +653,23 @@ class Simulation:
                                                    self._snorm, rule.kernel.q_max)
 
     def step(self, dt=None):
-        """Advance one step of at most ``dt`` (the smallest step limit when None).
+        """Advance one step of at most ``dt`` (the smallest step limit when None), or with
+        individual time steps one block (:mod:`gsph.timeline`, where the step is written:
+        kick-drift-kick gravity around the time-centred hydro update of I02 §3.5, then
+        cooling and chemistry over the step, whose energy taken out adds to
+        ``E_radiated``).
 
-        Gravity enters as a half kick with the accelerations at the start of the step and
-        one with those at its end (kick-drift-kick); the hydro update between them is the
-        time-centred one of I02 §3.5. Cooling and chemistry then act over the step at the
-        density of its start (operator splitting); the energy the cooling takes out,
-        sum_i m_i (u_i before - u_i after) (negative where it heats), adds to
-        ``E_radiated``.
-
-        Where the step would leave a particle with u <= 0 (a cold particle next to a
-        strong pressure jump pushed past v* by a step too long for it), it is retried with
-        half the step, up to ``MAX_HALVINGS`` times; each try is a complete conservative
-        step, so energy and momentum stay conserved to round-off. The state is checked
-        after the hydro update and after each source term; if it is bad
-        (:class:`SimulationError`) or anything inside the step raises or is interrupted,
-        the state is restored to the one the step started from before the exception
-        propagates.
+        A step that would leave a particle with u <= 0 is retried shorter; each try is a
+        complete conservative step. The state is checked after the hydro update, after
+        each source term and by the run guards; if it is bad (:class:`SimulationError`)
+        or anything inside the step raises or is interrupted, the state is restored to the
+        one the step started from before the exception propagates.
         """
         if dt is not None:
             dt = self._code_time(dt, "dt")
             if not (math.isfinite(dt) and dt > 0):
                 raise ValueError(f"dt must be a positive finite time step, got {dt!r}")
-        if self._timeline is not None:
-            return self._timeline.step(dt)
-        n = len(self.pos)
-        saved = self._saved_state()
-        guard = self._interrupt
-        try:
-            if guard is not None:
-                guard.abortable = True
-            f = self._prepare() if self.hydro is not None else None
-            if dt is None:
-                dt = self.timestep()
-            for attempt in range(self.MAX_HALVINGS + 1):
-                vel = self.vel if self.gravity is None else self.vel + 0.5 * dt * self._g_acc
-                if self.hydro is None:
-                    acc, work = np.zeros((n, 3)), np.zeros(n)
-                    break
-                acc, work = self.hydro.accelerations(
-                    f.pairs, f, dt, n, vel_drift=None if self.gravity is None else vel)
-                if attempt == self.MAX_HALVINGS or self._energy_stays_positive(vel, acc, work,
-                                                                                dt):
-                    break
-                dt *= 0.5
-            self.vel = vel
-            time_centred_update(n, self.pos, self.vel, self.u, acc, work, dt)
-            if "boundaries" in self.plan:
-                self.box.wrap(self.pos, self.vel)
-            if f is not None:
-                self.h = self._consistent_h(dt=dt) if self._h_rule.smoothing == "consistent" \
-                    else f.h_next
-            if self.gravity is not None:
-                self._update_gravity()
-                self.vel += 0.5 * dt * self._g_acc
-            self._check_state(self.step_count + 1, self.time + dt, "the hydro update")
-            radiated = 0.0
-            if self.cooling is not None:
-                u_before = self.u.copy()
-                self.cooling.apply(f.rho[:n], self.u, self._species(), self.time, dt)
-                self._check_state(self.step_count + 1, self.time + dt, "cooling")
-                radiated = float(np.sum(self.mass * (u_before - self.u)))
-            if self.chemistry is not None:
-                self.chemistry.apply(f.rho[:n], self.u, self.abundances, self.time, dt)
-                self._check_state(self.step_count + 1, self.time + dt, "chemistry")
-            self._check_guards(radiated)
-        except BaseException:
-            if guard is not None:
-                guard.abortable = False
-            self._restore_state(saved)
-            raise
-        if guard is not None:
-            guard.abortable = False
-        self.particle_updates += n
-        self._finish_step(dt, radiated)
+        self._timeline.step(dt)
 
     def _saved_state(self):
         """What :meth:`_restore_state` needs to undo a failed step."""
@@ -878,15 +693,6 @@ class Simulation:
         self.last_dt = dt
         self.E_radiated += radiated
         self._record()
-
-    #: How often one step may be halved to keep the internal energy positive.
-    MAX_HALVINGS = 10
-
-    def _energy_stays_positive(self, vel, acc, work, dt):
-        """Whether the time-centred update with ``dt`` keeps every u > 0 (I02 §3.5)."""
-        dv = dt * acc
-        du = -dt * work - np.einsum("ij,ij->i", vel + 0.5 * dv, dv)
-        return bool(np.all(self.u + du > 0.0))
 
     #: What to change when a module leaves a bad state.
     _HINTS = {"the hydro update": "try a smaller cfl",
@@ -927,47 +733,8 @@ class Simulation:
     _guards = None
 
     def _check_guards(self, radiated=0.0):
-        """Raise SimulationError if the state a step reached has gone wrong (the guards of
-        :meth:`run`): E_tot + E_radiated has drifted from its initial value by more than
-        ``energy_tol`` of E_kin + E_th + |E_pot| at the start, or a smoothing length is
-        below the collapse floor. ``radiated``: the energy the cooling took out in the step,
-        not yet in ``E_radiated``."""
-        energy_tol, h_min = self._guards or (self.ENERGY_TOL, None)
-        m, d = self.mass, self.dim
-        i = int(np.argmin(self.h))
-        where = (f"particle {i} (id {self.ids[i]}, at {self.pos[i, :d].tolist()}, h = "
-                 f"{self.h[i]:.3e}, u = {self.u[i]:.3e})")
-        if self.hydro is not None and h_min != 0:
-            floor = h_min if h_min is not None else \
-                float(np.median(self.h)) * self.COLLAPSE_CONTRAST ** (-1.0 / d)
-            if self.h[i] < floor:
-                length = self.units.unit_string("length", d)
-                what = "h_min" if h_min is not None else \
-                    f"the median h / {self.COLLAPSE_CONTRAST:g}^(1/{d})"
-                raise SimulationError(
-                    f"the smoothing length of {where} collapsed below "
-                    f"{f'{floor:.3e} {length}'.strip()} ({what}) in the step from t = "
-                    f"{self._time_text(self.time)}: its particles clump far inside their "
-                    "kernels. Use a fixed softening, "
-                    "gsph.gravity.Tree(softening=...), or pass a smaller h_min to run() "
-                    "(0 turns the guard off)")
-        if energy_tol is None:
-            return
-        start = self._history[0]
-        e0, scale = start[7] + start[9], start[5] + start[6] + abs(start[8])
-        e = (0.5 * float(np.sum(m * np.einsum("ij,ij->i", self.vel, self.vel)))
-             + float(np.sum(m * self.u)) + self.E_radiated + radiated
-             + (0.5 * float(np.sum(m * self._g_phi)) if self.gravity is not None else 0.0))
-        drift = abs(e - e0) / scale
-        if drift > energy_tol:
-            energy = self.units.unit_string("energy", d)
-            raise SimulationError(
-                f"the total energy drifted by {drift:.3e} of E_kin + E_th + |E_pot| at the "
-                f"start ({f'{scale:.6g} {energy}'.strip()}) in the step from t = "
-                f"{self._time_text(self.time)}: E_tot + E_radiated = {e:.6g}, was {e0:.6g}, "
-                f"above energy_tol = {energy_tol:g}; the smallest h is that of {where}. Try "
-                "a smaller cfl, gravity with dh_terms=True or a fixed softening, or pass a "
-                "larger energy_tol to run() (None turns the guard off)")
+        """The run guards after a step (:func:`gsph.guards.check_guards`)."""
+        check_guards(self, radiated)
 
     def _time_text(self, t, spec=".6g"):
         """A code-unit time as text in the run's units: '0.42 Myr' ('0.42' unit-free)."""
@@ -1120,8 +887,7 @@ class Simulation:
                     self._write_output(snapshot_path, scheduled=True)
                 while (self.time < t_end * (1 - 1e-14) and not guard.requested
                        and (max_steps is None or steps < max_steps)):
-                    limit = self.timestep() if self._timeline is None else \
-                        self._timeline.block_limit()
+                    limit = self._timeline.step_limit()
                     if limit < self.MIN_DT_FRACTION * run_length:
                         self._raise_stalled(limit, run_length)
                     target = t_end if every is None else min(self._output_time(t_end), t_end)

@@ -1,6 +1,10 @@
-"""Hierarchical individual time steps in flux-exchange form.
+"""The time loops of :class:`gsph.Simulation`: global steps, and hierarchical individual
+time steps in flux-exchange form.
 
-``Simulation(..., timesteps="individual")`` advances in blocks. A block of length T is
+:class:`GlobalSteps` (``timesteps="global"``, the default) advances every particle by
+the smallest step limit (I02 §3.5, kick-drift-kick gravity around it).
+:class:`IndividualSteps` (``Simulation(..., timesteps="individual")``) advances in
+blocks. A block of length T is
 an integer time line of ``TICKS`` = 2**MAX_LEVEL ticks; a particle on level b takes steps
 of T / 2**b, each starting at a multiple of its length (power-of-two bins, as in Gadget:
 Springel 2005, MNRAS 364, 1105, §5). At every tick where some particle's step ends (a
@@ -39,7 +43,7 @@ All particles are synchronised at the block's end (their velocities fully kicked
 ``run()`` writes outputs and checkpoints: a block leaves no state behind but the
 particles', so restarts stay bit-exact. The block length is the largest step allowed,
 the smallest particle limit times the largest power of two below the ratio of the
-largest to the smallest (:meth:`IndividualSteps.block_limit`), so a flow whose limits all
+largest to the smallest (:meth:`IndividualSteps.step_limit`), so a flow whose limits all
 agree within a factor 2 takes global steps.
 """
 import math
@@ -48,7 +52,9 @@ import types
 import numba
 import numpy as np
 
-__all__ = ["IndividualSteps", "MAX_LEVEL", "LEVEL_GAP"]
+from .hydro.godunov import time_centred_update
+
+__all__ = ["GlobalSteps", "IndividualSteps", "MAX_LEVEL", "LEVEL_GAP"]
 
 #: The finest level: a block is 2**MAX_LEVEL ticks.
 MAX_LEVEL = 40
@@ -99,7 +105,100 @@ def desired_levels(T, limits):
     return b
 
 
-class IndividualSteps:
+class _Steps:
+    """What both time loops share: a step is atomic (a failure or an interrupt inside it
+    restores the state it started from, and the exception propagates), and a step that
+    took place is counted and recorded."""
+
+    def __init__(self, sim):
+        self.sim = sim
+
+    def step(self, dt=None):
+        """Advance one step of at most ``dt`` (a block, for individual steps)."""
+        sim = self.sim
+        saved = sim._saved_state()
+        guard = sim._interrupt
+        try:
+            if guard is not None:
+                guard.abortable = True
+            dt, radiated = self._advance(dt)
+            sim._check_guards(radiated)
+        except BaseException:
+            if guard is not None:
+                guard.abortable = False
+            sim._restore_state(saved)
+            raise
+        if guard is not None:
+            guard.abortable = False
+        sim._finish_step(dt, radiated)
+
+
+class GlobalSteps(_Steps):
+    """One step for all particles: kick-drift-kick gravity around the time-centred hydro
+    update of I02 §3.5, then cooling and chemistry over the step at the density of its
+    start (operator splitting).
+
+    Where the step would leave a particle with u <= 0 (a cold particle next to a strong
+    pressure jump pushed past v* by a step too long for it), it is retried with half the
+    step, up to ``MAX_HALVINGS`` times; each try is a complete conservative step.
+    """
+
+    #: How often one step may be halved to keep the internal energy positive.
+    MAX_HALVINGS = 10
+
+    def step_limit(self):
+        """The longest step allowed: the smallest of the modules' limits."""
+        return self.sim.timestep()
+
+    def _advance(self, dt):
+        """The step's update; returns (dt taken, energy the cooling took out)."""
+        sim = self.sim
+        n = len(sim.pos)
+        f = sim._prepare() if sim.hydro is not None else None
+        if dt is None:
+            dt = sim.timestep()
+        for attempt in range(self.MAX_HALVINGS + 1):
+            vel = sim.vel if sim.gravity is None else sim.vel + 0.5 * dt * sim._g_acc
+            if sim.hydro is None:
+                acc, work = np.zeros((n, 3)), np.zeros(n)
+                break
+            acc, work = sim.hydro.accelerations(
+                f.pairs, f, dt, n, vel_drift=None if sim.gravity is None else vel)
+            if attempt == self.MAX_HALVINGS or self._energy_stays_positive(vel, acc, work,
+                                                                            dt):
+                break
+            dt *= 0.5
+        sim.vel = vel
+        time_centred_update(n, sim.pos, sim.vel, sim.u, acc, work, dt)
+        if "boundaries" in sim.plan:
+            sim.box.wrap(sim.pos, sim.vel)
+        if f is not None:
+            sim.h = sim._consistent_h(dt=dt) if sim._h_rule.smoothing == "consistent" \
+                else f.h_next
+        if sim.gravity is not None:
+            sim._update_gravity()
+            sim.vel += 0.5 * dt * sim._g_acc
+        sim._check_state(sim.step_count + 1, sim.time + dt, "the hydro update")
+        radiated = 0.0
+        if sim.cooling is not None:
+            u_before = sim.u.copy()
+            sim.cooling.apply(f.rho[:n], sim.u, sim._species(), sim.time, dt)
+            sim._check_state(sim.step_count + 1, sim.time + dt, "cooling")
+            radiated = float(np.sum(sim.mass * (u_before - sim.u)))
+        if sim.chemistry is not None:
+            sim.chemistry.apply(f.rho[:n], sim.u, sim.abundances, sim.time, dt)
+            sim._check_state(sim.step_count + 1, sim.time + dt, "chemistry")
+        sim.particle_updates += n
+        return dt, radiated
+
+    def _energy_stays_positive(self, vel, acc, work, dt):
+        """Whether the time-centred update with ``dt`` keeps every u > 0 (I02 §3.5)."""
+        dv = dt * acc
+        du = -dt * work - np.einsum("ij,ij->i", vel + 0.5 * dv, dv)
+        return bool(np.all(self.sim.u + du > 0.0))
+
+
+class IndividualSteps(_Steps):
     """The time loop of individual time steps for one :class:`gsph.Simulation`.
 
     Attributes
@@ -116,7 +215,7 @@ class IndividualSteps:
             raise ValueError("individual time steps need the Godunov scheme (its pair "
                              "exchanges are applied to both particles): use "
                              "timesteps='global' with StandardSPH")
-        self.sim = sim
+        super().__init__(sim)
         self.sync_points = 0
         self.wakeups = 0
         self.finest_level = 0
@@ -128,7 +227,7 @@ class IndividualSteps:
             out = limit if out is None else np.minimum(out, limit)
         return np.broadcast_to(out, (len(self.sim.pos),)).astype(float)
 
-    def block_limit(self):
+    def step_limit(self):
         """The longest block: the smallest limit times 2**k, k the largest with that at
         most the largest limit (so limits within a factor 2 of each other give one level)."""
         limits = self._limits()
@@ -140,27 +239,13 @@ class IndividualSteps:
         k = min(MAX_LEVEL, int(math.floor(math.log2(hi / lo))))
         return lo * 2.0 ** max(k, 0)
 
-    def step(self, dt=None):
-        """Advance one block of length ``dt`` (:meth:`block_limit` when None); a failure
-        restores the state the block started from."""
-        sim = self.sim
-        dt = self.block_limit() if dt is None else dt
-        saved = sim._saved_state()
-        guard = sim._interrupt
-        try:
-            if guard is not None:
-                guard.abortable = True
-            self.radiated = 0.0
-            self._block(dt)
-            sim._check_guards(self.radiated)
-        except BaseException:
-            if guard is not None:
-                guard.abortable = False
-            sim._restore_state(saved)
-            raise
-        if guard is not None:
-            guard.abortable = False
-        sim._finish_step(dt, self.radiated)
+    def _advance(self, dt):
+        """One block of length ``dt`` (:meth:`step_limit` when None); returns (dt, energy
+        the cooling took out)."""
+        dt = self.step_limit() if dt is None else dt
+        self.radiated = 0.0
+        self._block(dt)
+        return dt, self.radiated
 
     #: How often the levels at one sync point may be refined to keep u > 0.
     MAX_REFINES = 10
