@@ -7,15 +7,15 @@ Cases (each run with ``timesteps="global"`` and ``"individual"``, same scheme):
 * ``sedov_2d``, ``sedov_3d``: the Sedov-Taylor blast to its t_end: shock radius (where
   the binned radial velocity falls through half its peak) of both runs and against the
   similarity solution, and the peak binned density.
-* ``evrard``: the Evrard collapse (tree gravity, fixed softening 0.05) to t = 1.5:
+* ``evrard``: the Evrard collapse (tree gravity, fixed softening 0.05) to t = 1.2:
   energy drift and the energies at the end.
 
 For each: particle updates (sum over steps of the particles advanced), wall time (both
 runs in this process, the first compiles: a warm-up run of the smallest case is done
 first), steps (global) or blocks and sync points (individual).
 
-Run: ``python benchmarks/individual_timesteps.py [--quick]``; writes
-``docs/benchmarks/individual_timesteps.json``.
+Run: ``python benchmarks/individual_timesteps.py [--quick] [case ...]`` (named cases are
+rerun into the existing results); writes ``docs/benchmarks/individual_timesteps.json``.
 """
 import json
 import pathlib
@@ -76,23 +76,27 @@ def run_case(name, scene, t_end, **options):
     return out
 
 
-def main(quick=False):
+def main(quick=False, only=()):
     n2, n3, ne = (32, 16, 500) if quick else (64, 24, 1000)
     run_case("warm-up", gsph.problems.sedov(n=16, dim=2), 0.01)
-    results = {"numba_threads": numba.get_num_threads()}
     cases = {
         "hot_spot": (gsph.problems.sedov(n=n2, dim=2, p0=0.01), 0.05, {}),
         "sedov_2d": (gsph.problems.sedov(n=n2, dim=2), 0.1, {}),
         "sedov_3d": (gsph.problems.sedov(n=n3, dim=3), 0.05, {}),
-        "evrard": (gsph.problems.evrard(n=ne), 1.5,
+        # to t = 1.2: at N = 1000 both time loops stop near t = 1.35 (u < 0 at the edge)
+        "evrard": (gsph.problems.evrard(n=ne), 1.2,
                    {"gravity": gsph.gravity.Tree(softening=0.05)}),
     }
+    results = json.loads(OUT.read_text()) if only and OUT.exists() else {}
+    results["numba_threads"] = numba.get_num_threads()
     for name, (scene, t_end, options) in cases.items():
+        if only and name not in only:
+            continue
         results[name] = dict(n_particles=scene.particles.n, t_end=t_end,
                              **run_case(name, scene, t_end, **options))
-    OUT.write_text(json.dumps(results, indent=1))
+        OUT.write_text(json.dumps(results, indent=1))
     print("wrote", OUT)
 
 
 if __name__ == "__main__":
-    main(quick="--quick" in sys.argv)
+    main(quick="--quick" in sys.argv, only=[a for a in sys.argv[1:] if not a.startswith("-")])

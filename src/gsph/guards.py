@@ -9,8 +9,8 @@ __all__ = ["check_guards"]
 def check_guards(sim, radiated=0.0):
     """Raise SimulationError if the state a step of ``sim`` reached has gone wrong:
     E_tot + E_radiated has drifted from its initial value by more than ``energy_tol`` of
-    E_kin + E_th + |E_pot| at the start, or a smoothing length is below the collapse floor
-    (``h_min``, or the median h over ``sim.COLLAPSE_CONTRAST``^(1/d)). ``radiated``: the
+    E_kin + E_th + abs(E_pot) at the start, or a smoothing length is below the collapse floor
+    (``h_min``, or the median h over ``sim.COLLAPSE_CONTRAST ** (1/d)``). ``radiated``: the
     energy the cooling took out in the step, not yet in ``E_radiated``."""
     from .simulation import SimulationError
 

@@ -723,7 +723,7 @@ class Simulation:
                                   f"{self._HINTS[after]}")
 
     #: Default ``energy_tol`` of :meth:`run`: the largest drift of E_tot + E_radiated from
-    #: its initial value, relative to E_kin + E_th + |E_pot| at the start.
+    #: its initial value, relative to E_kin + E_th + abs(E_pot) at the start.
     ENERGY_TOL = 0.1
     #: The default h-collapse floor of :meth:`run` is the median h over
     #: COLLAPSE_CONTRAST^(1/d): a particle below it is about this many times denser than
@@ -793,11 +793,11 @@ class Simulation:
             Checkpoint every this many steps, or every this many wall-clock seconds.
         energy_tol : float or None
             Energy guard: stop once E_tot + E_radiated (:meth:`diagnostics`) has drifted
-            from its initial value by more than this fraction of E_kin + E_th + |E_pot| at
+            from its initial value by more than this fraction of E_kin + E_th + abs(E_pot) at
             the start (default ``ENERGY_TOL``, 0.1; None: no guard).
         h_min : float or Quantity, optional
             h-collapse guard: stop once a smoothing length falls below this length (0: no
-            guard). Default: the median h over ``COLLAPSE_CONTRAST``^(1/d), a particle about
+            guard). Default: the median h over ``COLLAPSE_CONTRAST ** (1/d)``, a particle about
             1e9 times denser than the median one (1e-3 of the median h in 3D), which a
             resolved flow does not reach but a clump of particles far inside their kernels
             does.

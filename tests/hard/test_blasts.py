@@ -93,14 +93,17 @@ def test_noh_1d(order, riemann):
 #                          n=40: order 1 12.78, +23.0%; order 2 12.99, +21.4%
 #   3D eta 0.7, exact 64:  n=32: order 1 40.36, +24.0%; order 2 41.96, +22.2%
 #                          n=24: order 1 31.38, +40.7%; order 2 32.01, +37.9%
+#   3D with the self-consistent h (smoothing="consistent", the default since f67877e):
+#                          n=32: order 1 42.09, +22.4%; order 2 43.39, +20.4%
+#                          n=24: order 1 32.76, +37.0%; order 2 33.55, +35.6%
 # Asserted: the density at n within 2% and the radius within 1 point of the measured
 # values, and the convergence: the density deficit and the radius error of the coarse
-# lattice over those at n (measured 2D 1.96 / 1.94 and 1.84 / 1.78, 3D 1.38 / 1.45 and
-# 1.70 / 1.71; the lattice spacings differ by 1.5 and 1.33).
+# lattice over those at n (measured 2D 1.96 / 1.94 and 1.84 / 1.78, 3D 1.43 / 1.48 and
+# 1.65 / 1.74; the lattice spacings differ by 1.5 and 1.33).
 # dim: (n, coarse n, eta, exact post-shock density, {order: (density, radius error)},
 #       least density-deficit ratio, least radius-error ratio)
 NOH_MULTI_D = {2: (60, 40, 1.0, 16.0, {1: (14.36, 0.125), 2: (14.45, 0.120)}, 1.7, 1.6),
-               3: (32, 24, 0.7, 64.0, {1: (40.36, 0.240), 2: (41.96, 0.222)}, 1.25, 1.5)}
+               3: (32, 24, 0.7, 64.0, {1: (42.09, 0.224), 2: (43.39, 0.204)}, 1.25, 1.5)}
 
 
 def _noh_octant(dim, n, order, eta):
@@ -173,7 +176,8 @@ def _gresho_l1(n, order):
 def test_gresho_vortex_against_the_steady_solution():
     """L1 of v_phi - v_phi_exact over r < 0.45 at t = 1, measured with the scheme of 27434b1
     (HLLC within 0.2%): order 1: 0.2988 (24^2), 0.2741 (32^2), 0.2311 (48^2); order 2:
-    0.0890 (24^2), 0.0412 (32^2), 0.0407 (48^2), 0.0522 (64^2). Order 2 converges by 2.2x
+    0.0890 (24^2), 0.0412 (32^2), 0.0407 (48^2), 0.0522 (64^2); with the self-consistent h
+    (the default since f67877e) 0.0383 at 48^2, the others within 3%. Order 2 converges by 2.2x
     from 24^2 to 32^2 and then stalls: at fixed eta the particle noise (annulus scatter of
     v_phi 0.03-0.07 at 0.15 < r < 0.4, the same at 32^2 and 64^2) and a slow systematic
     drift at 0.25 < r < 0.4 that grows with n dominate (the scheme before a81b594 was
@@ -186,6 +190,6 @@ def test_gresho_vortex_against_the_steady_solution():
     assert e1 == pytest.approx(0.2741, rel=0.03)
     assert e2_coarse == pytest.approx(0.0890, rel=0.03)
     assert e2 == pytest.approx(0.0412, rel=0.03)
-    assert e2_fine == pytest.approx(0.0407, rel=0.03)
+    assert e2_fine == pytest.approx(0.0383, rel=0.03)
     assert e1 > 6 * e2
     assert e2_coarse > 1.9 * e2
