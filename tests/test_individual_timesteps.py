@@ -53,18 +53,15 @@ def test_single_level_is_the_global_step():
 
 def test_sod_matches_the_exact_solution():
     scene = gsph.problems.sod(n=400)
-    errs = {}
+    errs, updates = {}, {}
     for ts in ("global", "individual"):
         sim = gsph.Simulation(scene, timesteps=ts)
         sim.run(0.2, progress=False)
         errs[ts] = l1_errors(sim.snapshot(), scene, x_range=(-0.4, 0.4))
         e, _ = energy_momentum(sim)
         assert abs(e[-1] / e[0] - 1.0) < 1e-13
-        if ts == "individual":
-            updates = sim.particle_updates
-        else:
-            global_updates = sim.particle_updates
-    assert updates < 0.95 * global_updates
+        updates[ts] = sim.particle_updates
+    assert updates["individual"] < 0.95 * updates["global"]
     # global: L1(rho) 2.9e-3; individual steps take each particle's own (longer) step
     assert errs["individual"]["rho"] < 4.5e-3
     assert errs["individual"]["rho"] < 1.4 * errs["global"]["rho"]
@@ -73,17 +70,15 @@ def test_sod_matches_the_exact_solution():
 
 def test_sedov_shock_radius_matches_global_steps():
     scene = gsph.problems.sedov(n=32, dim=2)
-    fronts = {}
+    fronts, updates = {}, {}
     for ts in ("global", "individual"):
         sim = gsph.Simulation(scene, timesteps=ts)
         sim.run(scene.t_end, progress=False)
         c, prof = radial_profile(sim.snapshot(), 2, np.linspace(0.0, 0.5, 101))
         fronts[ts] = front_radius(c, prof["v_r"], 0.5 * np.nanmax(prof["v_r"]))
-        if ts == "individual":
-            assert sim._timeline.wakeups > 0  # the shock wakes the cold gas ahead of it
-            assert sim.particle_updates < 0.7 * global_updates
-        else:
-            global_updates = sim.particle_updates
+        updates[ts] = sim.particle_updates
+    assert sim._timeline.wakeups > 0  # the shock wakes the cold gas ahead of it
+    assert updates["individual"] < 0.7 * updates["global"]
     assert abs(fronts["individual"] / fronts["global"] - 1.0) < 5e-3
 
 
