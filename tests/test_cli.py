@@ -18,6 +18,16 @@ def test_cli_runs_sod_writes_snapshot_and_plot(tmp_path, capsys):
     assert (ds["rho"].values > 0).all()
 
 
+def test_cli_individual_time_steps(tmp_path, capsys):
+    out = tmp_path / "sedov.h5"
+    assert main(["run", "sedov", "--dim", "2", "--n", "16", "--t-end", "0.02",
+                 "--timesteps", "individual", "-o", str(out), "-q"]) == 0
+    assert abs(gsph.io.read(out).attrs["time"] - 0.02) < 1e-12
+    assert main(["run", "sod", "--n", "40", "--scheme", "sph", "--timesteps", "individual",
+                 "-q"]) == 2
+    assert "Godunov" in capsys.readouterr().err
+
+
 def test_cli_rejects_unknown_scheme(capsys):
     with pytest.raises(SystemExit):
         main(["run", "sod", "--scheme", "gsph7"])

@@ -209,7 +209,7 @@ def _run(args):
             from . import gravity as grav
 
             solver = grav.Direct() if args.gravity == "direct" else grav.Tree()
-        sim = Simulation(scene, hydro=hydro, gravity=solver)
+        sim = Simulation(scene, hydro=hydro, gravity=solver, timesteps=args.timesteps)
     t_end = args.t_end if args.t_end is not None else scene.t_end
     if t_end is None:
         raise ValueError("this scene has no customary end time: give --t-end")
@@ -399,6 +399,9 @@ def _parser():
                      help="Riemann solver of the Godunov schemes (default exact)")
     run.add_argument("--cfl", type=float, default=None,
                      help="Courant factor of the time step (default: the scheme's)")
+    run.add_argument("--timesteps", default="global", choices=("global", "individual"),
+                     help="one step for all particles (default), or each its own "
+                          "(Godunov SPH; gsph.timeline)")
     run.add_argument("--gravity", default=None, choices=("tree", "direct"),
                      help="self-gravity solver of evrard, cloud and plummer (default tree)")
     run.add_argument("--t-end", type=_time, default=None, dest="t_end", metavar="T",
