@@ -50,17 +50,11 @@ def pysph_curve(threads):
 
 
 def main(problems=None):
-    import xarray as xr
-
     OUT.mkdir(parents=True, exist_ok=True)
     ds = wp.study(problems, threads=(1, 2), repeats=REPEATS,
                   output_dir="/tmp/gsph-work-precision")
     path = OUT / "work_precision.nc"
-    if problems and path.exists():
-        with xr.open_dataset(path) as old:
-            old = old.load()
-        keep = old.where(~old.problem.isin(list(problems)), drop=True)
-        ds = xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
+    ds = wp.merge_saved(ds, path, "problem", problems)
     ds.to_netcdf(path)
     summary = {"repeats": REPEATS, "orders": {}, "sod_time_to_1e-3": {}}
     dims = {p: spec["kwargs"].get("dim", 1) for p, spec in wp.PROBLEMS.items()}

@@ -21,17 +21,11 @@ REPEATS = 1
 
 
 def main(schemes=None):
-    import xarray as xr
-
     OUT.mkdir(parents=True, exist_ok=True)
     ds = wp.study(wp.PROBLEMS_3D, schemes or wp.SCHEMES_3D, threads=(1,), repeats=REPEATS,
                   output_dir="/tmp/gsph-work-precision-3d")
     path = OUT / "work_precision_3d.nc"
-    if schemes and path.exists():
-        with xr.open_dataset(path) as old:
-            old = old.load()
-        keep = old.where(~old.scheme.isin(list(schemes)), drop=True)
-        ds = xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
+    ds = wp.merge_saved(ds, path, "scheme", schemes)
     ds.to_netcdf(path)
     summary = {"repeats": REPEATS}
     for prob in wp.PROBLEMS_3D:

@@ -55,3 +55,18 @@ def test_cli_bench_work_precision(tmp_path, capsys):
     assert ds["scheme"].values.tolist() == ["gsph1"] and float(ds["error"][0]) > 0
     assert (tmp_path / "work_precision_simple_wave.png").exists()
     assert "simple_wave" in capsys.readouterr().out
+
+
+def test_merge_saved_replaces_only_the_rerun_rows(tmp_path):
+    def runs(problems, value):
+        return xr.Dataset({"error": ("run", [value] * len(problems))},
+                          coords={"problem": ("run", problems)})
+
+    path = tmp_path / "study.nc"
+    runs(["sod", "sod", "sedov_2d"], 1.0).to_netcdf(path)
+    merged = wp.merge_saved(runs(["sod"], 2.0), path, "problem", ["sod"])
+    assert sorted(zip(merged.problem.values, merged.error.values)) == [("sedov_2d", 1.0),
+                                                                        ("sod", 2.0)]
+    new = runs(["sod"], 3.0)
+    assert wp.merge_saved(new, path, "problem", None) is new
+    assert wp.merge_saved(new, tmp_path / "missing.nc", "problem", ["sod"]) is new

@@ -298,9 +298,10 @@ class IndividualSteps(_Steps):
         free = ending.copy()
         level = np.where(free, np.maximum(want, floor), self.level)
         vel_tau = sim.vel
+        real_of = None if f is None else self._real_of(f)
         for attempt in range(self.MAX_REFINES + 1):
             if f is not None:
-                limit_levels(f.pairs.i, f.pairs.j, self._real_of(f), level, free, floor)
+                limit_levels(f.pairs.i, f.pairs.j, real_of, level, free, floor)
             self._check_levels(level, limits)
             woken = free & ~ending
             end = np.where(free, tau + (TICKS >> level), self.end)
@@ -318,7 +319,7 @@ class IndividualSteps(_Steps):
                 vel[free] += (0.5 * self.tick * (end - tau)[free])[:, None] * g[free]
             if f is None:
                 break
-            dv, work, shift = self._exchange(f, free, end, tau, vel)
+            dv, work, shift = self._exchange(f, real_of, free, end, tau, vel)
             vs = vel + 0.5 * dv
             u = sim.u - work - np.einsum("ij,ij->i", vs, dv)
             bad = u <= 0.0
@@ -434,11 +435,11 @@ class IndividualSteps(_Steps):
         """The particle of every row of the prepared fields (ghosts: their parents)."""
         return np.concatenate([np.arange(f.n_real), f.parent]).astype(np.int64)
 
-    def _exchange(self, f, free, end, tau, vel):
+    def _exchange(self, f, real_of, free, end, tau, vel):
         """Velocity impulses, specific energy losses and position offsets of every
-        particle from the pairs with a member in ``free`` (step 3)."""
+        particle from the pairs with a member in ``free`` (step 3; ``real_of``: the
+        particle of each row of ``f``)."""
         sim = self.sim
-        real_of = self._real_of(f)
         schedule = np.empty((5, len(f.pos)))
         schedule[0] = free[real_of]
         schedule[1] = self.end[real_of]

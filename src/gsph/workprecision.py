@@ -10,6 +10,8 @@ given error. ``gsph bench work-precision`` and ``benchmarks/work_precision.py`` 
 """
 import math
 
+from pathlib import Path
+
 import numpy as np
 
 from .compare import l1_errors
@@ -17,7 +19,7 @@ from .hydro import Godunov, StandardSPH
 from .kernels import Gaussian
 
 __all__ = ["PROBLEMS", "PROBLEMS_3D", "DEFAULT_PROBLEMS", "SCHEMES", "SCHEMES_3D",
-           "DEFAULT_SCHEMES", "study", "plot", "fitted_order", "time_to_reach",
+           "DEFAULT_SCHEMES", "study", "merge_saved", "plot", "fitted_order", "time_to_reach",
            "sod_error", "tube_error", "wave_error", "sedov_error"]
 
 
@@ -217,6 +219,22 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
     ds["error"].attrs["long_name"] = "error measure of the problem (see PROBLEMS)"
     ds.attrs.update(repeats=int(repeats), problems=str({p: PROBLEMS[p]["label"] for p in problems}))
     return ds
+
+
+def merge_saved(ds, path, by, rerun):
+    """``ds`` (a partial rerun of :func:`study`) with the runs saved in the NetCDF file
+    ``path`` whose coordinate ``by`` ("problem" or "scheme") is not among ``rerun``: a
+    rerun of some problems or schemes replaces their rows and keeps the others. Without
+    ``rerun`` or a saved file, ``ds`` itself."""
+    import xarray as xr
+
+    path = Path(path)
+    if not rerun or not path.exists():
+        return ds
+    with xr.open_dataset(path) as old:
+        old = old.load()
+    keep = old.where(~old[by].isin(list(rerun)), drop=True)
+    return xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
 
 
 def _curve(ds, problem, scheme, threads):
