@@ -22,11 +22,12 @@ import numpy as np, numba, gsph
 sys.path.insert(0, {tests!r})
 from conftest import periodic_box
 case, steps = sys.argv[1], int(sys.argv[2])
+hydro = json.loads(sys.argv[3]) if len(sys.argv) > 3 else None
 if case.startswith("sod"):
     scene = gsph.problems.sod(n=int(case[3:]))
 else:
     scene = periodic_box(int(case[3:]), dim=3)
-sim = gsph.Simulation(scene)
+sim = gsph.Simulation(scene, hydro=hydro)
 sim.step()                                       # warm-up (compilation is cached)
 times = []
 for _ in range(steps):
@@ -41,10 +42,13 @@ print(json.dumps(dict(case=case, n=n, threads=numba.get_num_threads(), steps=ste
 """
 
 
-def run(case, threads, steps):
+def run(case, threads, steps, hydro=None):
+    """One case (``sodN`` or ``boxN``) in a fresh process with ``threads`` Numba threads;
+    ``hydro``: a scheme's config() (default: the default scheme)."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     code = WORKER.format(tests=str(ROOT / "tests"))
-    res = subprocess.run([sys.executable, "-c", code, case, str(steps)], env=env,
+    extra = [] if hydro is None else [json.dumps(hydro)]
+    res = subprocess.run([sys.executable, "-c", code, case, str(steps)] + extra, env=env,
                          check=True, capture_output=True, text=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 

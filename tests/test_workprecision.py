@@ -70,3 +70,50 @@ def test_merge_saved_replaces_only_the_rerun_rows(tmp_path):
     new = runs(["sod"], 3.0)
     assert wp.merge_saved(new, path, "problem", None) is new
     assert wp.merge_saved(new, tmp_path / "missing.nc", "problem", ["sod"]) is new
+
+
+class _ExactState:
+    """A stand-in for a finished run whose particles carry the exact solution."""
+
+    def __init__(self, scene, t, exact):
+        import gsph
+
+        self.scene, self.time = scene, t
+        self._ds = gsph.Simulation(scene).snapshot()
+        ref = scene.reference
+        x = self._ds["x"].values[:, :ref["dim"]]
+        r = np.linalg.norm(x, axis=1)
+        ex = exact(r)
+        v = np.zeros_like(self._ds["v"].values)
+        v[:, :ref["dim"]] = ex["v"][:, None] * x / r[:, None]
+        self._ds["rho"].values[:] = ex["rho"]
+        self._ds["v"].values[:] = v
+
+    def snapshot(self):
+        return self._ds
+
+
+@pytest.mark.parametrize("kind", ["noh", "sedov"])
+def test_blast_measures_vanish_on_the_exact_solution(kind):
+    """noh_error and sedov_error of a state set to the exact profile: L1 = 0 and the shock
+    radius read from 30 bins to 1.5 R within one bin width (5%) of the exact one; a state
+    whose shock sits 10% further out reads +10% within that width."""
+    import gsph
+
+    if kind == "noh":
+        scene = gsph.problems.noh(n=48, dim=3, octant=True, radius=0.9)
+        t = 0.6
+        exact = lambda r, s=1.0: gsph.analytic.noh(r / s, t, 3)  # noqa: E731
+        measure = wp.noh_error
+    else:
+        scene = gsph.problems.sedov(n=24, dim=3)
+        t = 0.05
+        ref = scene.reference
+        exact = lambda r, s=1.0: gsph.analytic.sedov(r / s, t, ref["energy"], ref["rho0"],  # noqa: E731
+                                                     ref["gamma"], 3)
+        measure = wp.sedov_error
+    got = measure(_ExactState(scene, t, exact))
+    assert got["measure"] == pytest.approx(0.0, abs=1e-12)
+    assert abs(got["shock_radius"]) < 0.05
+    wide = measure(_ExactState(scene, t, lambda r: exact(r, 1.1)))
+    assert abs(wide["shock_radius"] - 0.1) < 0.05 * 1.1

@@ -20,7 +20,7 @@ from .kernels import Gaussian
 
 __all__ = ["PROBLEMS", "PROBLEMS_3D", "DEFAULT_PROBLEMS", "SCHEMES", "SCHEMES_3D",
            "DEFAULT_SCHEMES", "study", "merge_saved", "plot", "fitted_order", "time_to_reach",
-           "sod_error", "tube_error", "wave_error", "sedov_error"]
+           "sod_error", "tube_error", "wave_error", "sedov_error", "noh_error"]
 
 
 def sod_error(sim):
@@ -44,7 +44,9 @@ def wave_error(sim):
 
 def sedov_error(sim):
     """mean_i |rho_i - rho_Sedov(r_i)| over the particles with r < 1.2 R_shock (code
-    density units), against :func:`gsph.analytic.sedov`."""
+    density units), against :func:`gsph.analytic.sedov`; and ``shock_radius``: the radius
+    where the binned v_r falls through half its peak (:func:`gsph.compare.front_radius`,
+    30 bins to 1.5 R_shock) over the exact R_shock, minus 1."""
     from .analytic import sedov
 
     ds = sim.snapshot()
@@ -53,7 +55,36 @@ def sedov_error(sim):
     r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
     ex = sedov(r, sim.time, ref["energy"], ref["rho0"], ref["gamma"], dim)
     inside = r < 1.2 * ex["r_shock"]
-    return {"measure": float(np.mean(np.abs(ds["rho"].values[inside] - ex["rho"][inside])))}
+    return {"measure": float(np.mean(np.abs(ds["rho"].values[inside] - ex["rho"][inside]))),
+            "shock_radius": _front_error(ds, dim, ex["r_shock"], None)}
+
+
+def noh_error(sim):
+    """mean_i |rho_i - rho_Noh(r_i)| / rho_post over the particles with r < 3 R_shock
+    (clear of the open outer edge of the octant), against :func:`gsph.analytic.noh`
+    (rho_post = ((gamma + 1)/(gamma - 1))^d, 64 in 3D); and ``shock_radius``: where the
+    binned v_r rises through -v0/2, over the exact R_shock, minus 1."""
+    from .analytic import noh
+
+    ds = sim.snapshot()
+    ref = sim.scene.reference
+    dim, gamma = ref["dim"], ref["gamma"]
+    r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
+    ex = noh(r, sim.time, dim, gamma, ref["rho0"], ref["v0"])
+    inside = r < 3.0 * ex["r_shock"]
+    post = ref["rho0"] * ((gamma + 1.0) / (gamma - 1.0)) ** dim
+    return {"measure": float(np.mean(np.abs(ds["rho"].values[inside] - ex["rho"][inside])))
+            / post, "shock_radius": _front_error(ds, dim, ex["r_shock"], -0.5 * ref["v0"])}
+
+
+def _front_error(ds, dim, r_shock, level):
+    """Shock radius from the binned v_r (30 bins to 1.5 r_shock) where it crosses
+    ``level`` (None: half its peak) over ``r_shock``, minus 1."""
+    from .compare import front_radius, radial_profile
+
+    c, prof = radial_profile(ds, dim, np.linspace(0.0, 1.5 * r_shock, 31))
+    level = 0.5 * np.nanmax(prof["v_r"]) if level is None else level
+    return front_radius(c, prof["v_r"], level) / r_shock - 1.0
 
 
 #: Problems: scene function, its fixed arguments, the resolution ladder (its ``n``), the
@@ -72,7 +103,14 @@ PROBLEMS = {
     "sedov_2d": dict(problem="sedov", kwargs={"dim": 2}, sizes=(24, 32, 48), t_end=0.1,
                      error="sedov_error", label=r"Sedov 2D, L1($\rho$), r < 1.2 R"),
     "sedov_3d": dict(problem="sedov", kwargs={"dim": 3}, sizes=(16, 24, 32), t_end=0.05,
-                     error="sedov_error", label=r"Sedov 3D, L1($\rho$), r < 1.2 R"),
+                     error="sedov_error", label=r"Sedov 3D, L1($\rho$), r < 1.2 R",
+                     measures=("shock_radius",)),
+    "noh_3d": dict(problem="noh", kwargs={"dim": 3, "octant": True, "radius": 0.9},
+                   sizes=(32, 48, 64), t_end=0.6, error="noh_error",
+                   label=r"Noh 3D octant, L1($\rho$)/$\rho_{post}$, r < 3 R",
+                   measures=("shock_radius",)),
+    "sod_3d": dict(problem="sod", kwargs={"dim": 3}, sizes=(24, 32, 48), t_end=0.2,
+                   error="sod_error", label=r"Sod 3D slab, L1($\rho$), |x| < 0.4"),
 
     "simple_wave_3d": dict(problem="simple_wave", kwargs={"dim": 3}, sizes=(12, 16, 24),
                            t_end=0.5, error="wave_error",
@@ -81,7 +119,7 @@ PROBLEMS = {
 
 #: The problems of the 3D study (``gsph bench work-precision --dim 3``); the others make
 #: the default study.
-PROBLEMS_3D = ("sedov_3d", "simple_wave_3d")
+PROBLEMS_3D = ("sedov_3d", "simple_wave_3d", "noh_3d", "sod_3d")
 DEFAULT_PROBLEMS = tuple(p for p in PROBLEMS if p not in PROBLEMS_3D)
 
 #: Schemes compared: standard SPH, and Godunov SPH over order, interpolation and solver.
@@ -151,7 +189,8 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
         On dimension ``run`` with coordinates ``problem``, ``scheme``, ``n``, ``threads``
         and variables ``wall_time`` (median, s), ``wall_time_spread`` (max - min, s),
         ``steps``, ``n_particles``, ``particle_steps_per_s``, ``error``, ``status``,
-        ``message``.
+        ``message``, and ``error_<m>`` for each further measure m a problem names in
+        ``measures`` (NaN for the others).
 
     Examples
     --------
@@ -189,8 +228,10 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
                                                 snapshot=False) for name in names]
     res = ensemble.run(members, executor=executor, output_dir=output_dir, progress=progress,
                        diagnostics=False)
+    extra = sorted({m for prob in problems for m in PROBLEMS[prob].get("measures", ())})
     rows = {k: [] for k in ("wall_time", "wall_time_spread", "steps", "n_particles",
                             "particle_steps_per_s", "error", "status", "message")}
+    rows.update({f"error_{m}": [] for m in extra})
     for prob, scheme, n, nt, names in points:
         sel = res.sel(ensemble=names)
         ok = sel["status"].values == "ok"
@@ -198,6 +239,9 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
         rows["status"].append("ok" if ok.all() else "failed")
         rows["message"].append("" if ok.all() else str(sel["error"].values[~ok][0]))
         first = sel.isel(ensemble=0)
+        for m in extra:
+            rows[f"error_{m}"].append(float(first[m]) if ok.all() and m in
+                                      PROBLEMS[prob].get("measures", ()) else math.nan)
         if not ok.all():
             for key in ("wall_time", "wall_time_spread", "steps", "n_particles",
                         "particle_steps_per_s", "error"):
@@ -217,6 +261,8 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
     ds["wall_time_spread"].attrs.update(units="s", long_name="max - min wall time of the repeats")
     ds["particle_steps_per_s"].attrs.update(units="1/s")
     ds["error"].attrs["long_name"] = "error measure of the problem (see PROBLEMS)"
+    for m in extra:
+        ds[f"error_{m}"].attrs["long_name"] = f"the problem's {m} error (see PROBLEMS)"
     ds.attrs.update(repeats=int(repeats), problems=str({p: PROBLEMS[p]["label"] for p in problems}))
     return ds
 
@@ -237,12 +283,12 @@ def merge_saved(ds, path, by, rerun):
     return xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
 
 
-def _curve(ds, problem, scheme, threads):
+def _curve(ds, problem, scheme, threads, measure="error"):
     sel = ds.where((ds.problem == problem) & (ds.scheme == scheme) & (ds.threads == threads)
                    & (ds.status == "ok"), drop=True)
     order = np.argsort(sel["n"].values)
     return (sel["n"].values[order], sel["n_particles"].values[order],
-            sel["wall_time"].values[order], sel["error"].values[order])
+            sel["wall_time"].values[order], sel[measure].values[order])
 
 
 def fitted_order(n_particles, error, dim=1):
@@ -267,7 +313,7 @@ def time_to_reach(ds, problem, scheme, target, threads=1):
     return math.nan
 
 
-def plot(ds, problem, path, threads=1, target=None, extra=None):
+def plot(ds, problem, path, threads=1, target=None, extra=None, measure=None):
     """Error against wall time and against N (with fitted orders) for one problem.
 
     Parameters
@@ -285,6 +331,9 @@ def plot(ds, problem, path, threads=1, target=None, extra=None):
     extra : dict, optional
         Label -> (n_particles, wall_time [s], error) arrays of another code (e.g. PySPH),
         drawn on the same axes.
+    measure : str, optional
+        One of the problem's further ``measures`` (e.g. "shock_radius"): its absolute
+        value is drawn instead of the main error.
     """
     from .plotting import _finish, _pyplot
 
@@ -292,7 +341,9 @@ def plot(ds, problem, path, threads=1, target=None, extra=None):
     dim = PROBLEMS[problem]["kwargs"].get("dim", 1)
     fig, (ax_t, ax_n) = plt.subplots(1, 2, figsize=(12, 4.6))
     for k, scheme in enumerate(s for s in SCHEMES if s in set(ds.scheme.values.tolist())):
-        _, npart, wall, err = _curve(ds, problem, scheme, threads)
+        _, npart, wall, err = _curve(ds, problem, scheme, threads,
+                                     "error" if measure is None else f"error_{measure}")
+        err = np.abs(err)
         if len(err) == 0:
             continue
         style = dict(color=f"C{k}", marker="o", ms=4, ls="--" if scheme.startswith("sph") else "-")
@@ -306,8 +357,10 @@ def plot(ds, problem, path, threads=1, target=None, extra=None):
     if target is not None:
         for ax in (ax_t, ax_n):
             ax.axhline(target, color="0.5", lw=0.8, ls=":")
+    title = PROBLEMS[problem]["label"] if measure is None else \
+        f"{PROBLEMS[problem]['label'].split(',')[0]}, |{measure.replace('_', ' ')} error|"
     ax_t.set(xlabel=f"wall-clock time [s] ({threads} thread{'s' if threads > 1 else ''})",
-             ylabel="error", title=PROBLEMS[problem]["label"])
+             ylabel="error", title=title)
     ax_n.set(xlabel="number of particles N", ylabel="error", title="convergence")
     for ax in (ax_t, ax_n):
         ax.grid(alpha=0.3, which="both")

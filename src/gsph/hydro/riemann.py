@@ -134,12 +134,35 @@ def _two_rarefaction(pL, uL, cL, pR, uR, cR, gamma):
     return p, v
 
 
+@numba.njit(cache=True, inline="always")
+def _weak_wave_estimate(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma):
+    """Star pressure of weak waves to second order in the jumps.
+
+    Shock and rarefaction curves agree to second order in y = (p - p_K)/p_K (Toro 2009
+    eqs. 4.6-4.7 expanded): f_K(p) = (p - p_K)/W_K [1 - (gamma + 1)/(4 gamma) y] + O(y^3),
+    W_K = rho_K c_K. The linear root p1 = (pL/W_L + pR/W_R - (uR - uL))/(1/W_L + 1/W_R)
+    (the two-sided acoustic solution) corrected once by the quadratic term is within
+    O(jump^3) of the exact root, where PVRS (Toro eq. 9.20) is within O(jump^2): for jumps
+    of a few per cent one evaluation of f then brings the exact solver's bracket below
+    ``EXACT_TOL``.
+    """
+    iwL = 1.0 / (rhoL * cL)
+    iwR = 1.0 / (rhoR * cR)
+    p1 = (pL * iwL + pR * iwR - (uR - uL)) / (iwL + iwR)
+    k = 0.25 * (gamma + 1.0) / gamma
+    dL = p1 - pL
+    dR = p1 - pR
+    return p1 + k * (dL * dL * iwL / pL + dR * dR * iwR / pR) / (iwL + iwR)
+
+
 @numba.njit(cache=True)
 def _star_estimate(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma):
     """Adaptive non-iterative star-pressure estimate (Toro 2009 §9.5.2, Q_user = 2).
 
-    * PVRS ``p_PV = (pL + pR)/2 - (uR - uL)(rhoL + rhoR)(cL + cR)/8`` (Toro eq. 9.20) when
-      ``max(pL, pR) < 2 min(pL, pR)`` and ``min(pL, pR) <= p_PV <= max(pL, pR)``;
+    * where PVRS, ``p_PV = (pL + pR)/2 - (uR - uL)(rhoL + rhoR)(cL + cR)/8`` (Toro eq.
+      9.20), would be used (``max(pL, pR) < 2 min(pL, pR)`` and ``min(pL, pR) <= p_PV <=
+      max(pL, pR)``), the weak-wave root of :func:`_weak_wave_estimate`, accurate to
+      second order in the jumps where PVRS is accurate to first;
     * TRRS (:func:`_two_rarefaction`) when ``p_PV < min(pL, pR)``; if also
       ``P_TR <= min(pL, pR)`` it is the exact star state and ``exact`` is True;
     * otherwise TSRS ``p = (g_L pL + g_R pR - (uR - uL))/(g_L + g_R)``,
@@ -167,7 +190,7 @@ def _star_estimate(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma):
         p, v = _two_rarefaction(pL, uL, cL, pR, uR, cR, gamma)
         return p, v, p <= pmin
     if pmax < 2.0 * pmin and ppv <= pmax:
-        return ppv, 0.0, False
+        return _weak_wave_estimate(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma), 0.0, False
     aL = 2.0 / ((gamma + 1.0) * rhoL)
     aR = 2.0 / ((gamma + 1.0) * rhoR)
     bL = (gamma - 1.0) / (gamma + 1.0) * pL
