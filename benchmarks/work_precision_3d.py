@@ -28,17 +28,23 @@ def main(schemes=None):
     ds = wp.merge_saved(ds, path, "scheme", schemes)
     ds.to_netcdf(path)
     summary = {"repeats": REPEATS}
-    for prob in wp.PROBLEMS_3D:
+    for prob in (p for p in wp.PROBLEMS_3D if p in set(ds.problem.values.tolist())):
         rows = {}
-        for scheme in wp.SCHEMES_3D:
+        for scheme in (s for s in wp.SCHEMES_3D if s in set(ds.scheme.values.tolist())):
             n, npart, wall, err = wp._curve(ds, prob, scheme, 1)
+            if not len(n):
+                continue
             rows[scheme] = {"n": n.tolist(), "wall_time": wall.tolist(), "error": err.tolist(),
                             "order": wp.fitted_order(npart, err, 3)}
+            for m in wp.PROBLEMS[prob].get("measures", ()):
+                rows[scheme][m] = wp._curve(ds, prob, scheme, 1, f"error_{m}")[3].tolist()
         base = rows["gsph2_cubic"]["wall_time"][-1]
         for row in rows.values():
             row["wall_ratio_to_default_at_largest_n"] = row["wall_time"][-1] / base
         summary[prob] = rows
         wp.plot(ds, prob, OUT / f"work_precision_3d_{prob}.png", threads=1)
+        for m in wp.PROBLEMS[prob].get("measures", ()):
+            wp.plot(ds, prob, OUT / f"work_precision_3d_{prob}_{m}.png", threads=1, measure=m)
     (OUT / "work_precision_3d.json").write_text(json.dumps(summary, indent=1) + "\n")
     print(json.dumps(summary, indent=1))
 
