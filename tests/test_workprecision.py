@@ -70,6 +70,11 @@ def test_merge_saved_replaces_only_the_rerun_rows(tmp_path):
     new = runs(["sod"], 3.0)
     assert wp.merge_saved(new, path, "problem", None) is new
     assert wp.merge_saved(new, tmp_path / "missing.nc", "problem", ["sod"]) is new
+    # a rerun with a further measure: the kept rows get NaN for it
+    extra = runs(["sod"], 4.0).assign(error_shock_radius=("run", [0.01]))
+    merged = wp.merge_saved(extra, path, "problem", ["sod"])
+    radius = dict(zip(merged.problem.values, merged.error_shock_radius.values))
+    assert radius["sod"] == 0.01 and np.isnan(radius["sedov_2d"])
 
 
 class _ExactState:

@@ -270,8 +270,9 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
 def merge_saved(ds, path, by, rerun):
     """``ds`` (a partial rerun of :func:`study`) with the runs saved in the NetCDF file
     ``path`` whose coordinate ``by`` ("problem" or "scheme") is not among ``rerun``: a
-    rerun of some problems or schemes replaces their rows and keeps the others. Without
-    ``rerun`` or a saved file, ``ds`` itself."""
+    rerun of some problems or schemes replaces their rows and keeps the others (a measure
+    that only one of them has is NaN in the other's rows). Without ``rerun`` or a saved
+    file, ``ds`` itself."""
     import xarray as xr
 
     path = Path(path)
@@ -280,7 +281,12 @@ def merge_saved(ds, path, by, rerun):
     with xr.open_dataset(path) as old:
         old = old.load()
     keep = old.where(~old[by].isin(list(rerun)), drop=True)
-    return xr.concat([keep, ds], dim="run") if keep.sizes["run"] else ds
+    if not keep.sizes["run"]:
+        return ds
+    for a, b in ((keep, ds), (ds, keep)):  # a measure one of them lacks: NaN there
+        for name in set(b.data_vars) - set(a.data_vars):
+            a[name] = ("run", np.full(a.sizes["run"], np.nan))
+    return xr.concat([keep, ds], dim="run")
 
 
 def _curve(ds, problem, scheme, threads, measure="error"):
