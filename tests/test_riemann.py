@@ -337,3 +337,30 @@ def test_vacuum_approximate_solvers():
     assert hllc_star(*prob)[0] == 0.0
     pt, vt = two_shock_star(*prob)
     assert 0.0 < pt <= rs.TWO_SHOCK_FLOOR * 1.0 and vt == 0.0
+
+
+def test_weak_wave_estimate_is_second_order_and_saves_an_evaluation():
+    """Where PVRS was the estimate, the weak-wave root is within O(jump^3) of the exact
+    star pressure (PVRS: O(jump^2)), so that one evaluation of f ends the exact solver
+    for jumps of one per cent, and nearly always for three (measured over these states:
+    max error / jump^3 = 0.28 and 0.19, PVRS's error / jump^2 = 0.64 and 0.54; 287 of
+    287 and 279 of 282 states take one evaluation)."""
+    from gsph.hydro.riemann import _exact_star_iter, _star_estimate
+
+    rng = np.random.default_rng(3)
+    for jump, share in ((1e-2, 1.0), (3e-2, 0.95)):
+        worst, evals = 0.0, []
+        for _ in range(400):
+            rhoL, rhoR = 1.0 + jump * rng.uniform(-1, 1, 2)
+            pL, pR = 1.0 + jump * rng.uniform(-1, 1, 2)
+            uL, uR = jump * rng.uniform(-1, 1, 2)
+            gamma = rng.choice([1.4, 5.0 / 3.0])
+            cL, cR = math.sqrt(gamma * pL / rhoL), math.sqrt(gamma * pR / rhoR)
+            p, _, exact = _star_estimate(rhoL, pL, uL, cL, rhoR, pR, uR, cR, gamma)
+            if exact:  # the two-rarefaction solution
+                continue
+            pe, _, n = _exact_star_iter(rhoL, pL, uL, rhoR, pR, uR, gamma, 1e-11, 100)
+            worst = max(worst, abs(p / pe - 1.0) / jump ** 3)
+            evals.append(n)
+        assert worst < 0.4
+        assert np.mean(np.array(evals) == 1) >= share
