@@ -106,10 +106,10 @@ PROBLEMS = {
                      error="sedov_error", label=r"Sedov 3D, L1($\rho$), r < 1.2 R",
                      measures=("shock_radius",)),
     "noh_3d": dict(problem="noh", kwargs={"dim": 3, "octant": True, "radius": 0.9},
-                   sizes=(32, 48, 64), t_end=0.6, error="noh_error",
+                   sizes=(24, 32, 40), t_end=0.6, error="noh_error",
                    label=r"Noh 3D octant, L1($\rho$)/$\rho_{post}$, r < 3 R",
                    measures=("shock_radius",)),
-    "sod_3d": dict(problem="sod", kwargs={"dim": 3}, sizes=(24, 32, 48), t_end=0.2,
+    "sod_3d": dict(problem="sod", kwargs={"dim": 3}, sizes=(16, 24, 32), t_end=0.2,
                    error="sod_error", label=r"Sod 3D slab, L1($\rho$), |x| < 0.4"),
 
     "simple_wave_3d": dict(problem="simple_wave", kwargs={"dim": 3}, sizes=(12, 16, 24),
