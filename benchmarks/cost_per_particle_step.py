@@ -22,7 +22,7 @@ import numpy as np, numba, gsph
 sys.path.insert(0, {tests!r})
 from conftest import periodic_box
 case, steps = sys.argv[1], int(sys.argv[2])
-hydro = json.loads(sys.argv[3]) if len(sys.argv) > 3 else None
+hydro = gsph.hydro.from_config(json.loads(sys.argv[3])) if len(sys.argv) > 3 else None
 if case.startswith("sod"):
     scene = gsph.problems.sod(n=int(case[3:]))
 else:

@@ -11,13 +11,14 @@ Cases (each run with ``timesteps="global"`` and ``"individual"``, same scheme):
   energy drift and the energies at the end.
 
 For each: particle updates (sum over steps of the particles advanced), wall time (both
-runs in this process, the first compiles: a warm-up run of the smallest case is done
-first), steps (global) or blocks and sync points (individual).
+runs in this process, each case after a short untimed step of both, so that the kernels
+are compiled), steps (global) or blocks and sync points (individual).
 
 Run: ``python benchmarks/individual_timesteps.py [--quick] [case ...]`` (named cases are
 rerun into the existing results); writes ``docs/benchmarks/individual_timesteps.json``.
 """
 import json
+import os
 import pathlib
 import sys
 import time
@@ -41,7 +42,10 @@ def shock(sim, dim):
 
 
 def run_case(name, scene, t_end, **options):
-    """Both runs of one case: a dict of results per mode."""
+    """Both runs of one case: a dict of results per mode (after a short step of each, so
+    that no kernel compiles inside a timed run)."""
+    for mode in ("global", "individual"):
+        gsph.Simulation(scene, timesteps=mode, **options).step(dt=1e-3 * t_end)
     out = {}
     for mode in ("global", "individual"):
         sim = gsph.Simulation(scene, timesteps=mode, **options)
@@ -78,7 +82,6 @@ def run_case(name, scene, t_end, **options):
 
 def main(quick=False, only=()):
     n2, n3, ne = (32, 16, 500) if quick else (64, 24, 1000)
-    run_case("warm-up", gsph.problems.sedov(n=16, dim=2), 0.01)
     cases = {
         "hot_spot": (gsph.problems.sedov(n=n2, dim=2, p0=0.01), 0.05, {}),
         "sedov_2d": (gsph.problems.sedov(n=n2, dim=2), 0.1, {}),
@@ -89,6 +92,9 @@ def main(quick=False, only=()):
     }
     results = json.loads(OUT.read_text()) if only and OUT.exists() else {}
     results["numba_threads"] = numba.get_num_threads()
+    results["source"] = ("benchmarks/individual_timesteps.py: global and individual runs of "
+                         "a case back to back in one process; load average at the start "
+                         f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for name, (scene, t_end, options) in cases.items():
         if only and name not in only:
             continue

@@ -29,10 +29,11 @@ STEPS = 3
 def _schemes():
     """The gsph schemes compared: the default and the 3D candidates."""
     from gsph.hydro import Godunov
-    from gsph.kernels import Gaussian
+    from gsph.kernels import Gaussian, WendlandC4
 
     return {"gsph default": None,
-            "gsph eta 0.8, smooth cut": Godunov(eta=0.8, kernel=Gaussian(cut="smooth")).config()}
+            "gsph eta 0.8, smooth cut": Godunov(eta=0.8, kernel=Gaussian(cut="smooth")).config(),
+            "gsph Wendland C4": Godunov(kernel=WendlandC4()).config()}
 
 
 def _pysph(n, queue):

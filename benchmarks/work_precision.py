@@ -54,7 +54,8 @@ def main(problems=None):
     ds = wp.study(problems, threads=(1, 2), repeats=REPEATS,
                   output_dir="/tmp/gsph-work-precision")
     path = OUT / "work_precision.nc"
-    ds = wp.merge_saved(ds, path, "problem", problems)
+    if problems:
+        ds = wp.merge_saved(ds, path, "problem")
     ds.to_netcdf(path)
     summary = {"repeats": REPEATS, "orders": {}, "sod_time_to_1e-3": {}}
     dims = {p: spec["kwargs"].get("dim", 1) for p, spec in wp.PROBLEMS.items()}

@@ -9,7 +9,8 @@ docs/benchmarks/work_precision_3d.nc, work_precision_3d.json (per problem and sc
 neighbours, error and wall time at each N, and the wall-time ratio to the default at the
 largest N) and work_precision_3d_<problem>.png. Run on demand on a quiet machine:
 ``python benchmarks/work_precision_3d.py``; ``python benchmarks/work_precision_3d.py
-SCHEME ...`` runs the listed schemes only and replaces their rows in the stored study.
+SCHEME ... [--problems PROBLEM ...]`` runs the listed schemes (problems) only and replaces
+their rows in the stored study.
 """
 import json
 from pathlib import Path
@@ -20,13 +21,21 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "benchmarks"
 REPEATS = 1
 
 
-def main(schemes=None):
+def main(schemes=None, problems=None, sizes=None):
+    """Run the study (all of it, or the ``schemes`` on the ``problems`` at ``sizes``, a
+    dict of ladders, merged into the saved study) and write the summary and diagrams."""
     OUT.mkdir(parents=True, exist_ok=True)
-    ds = wp.study(wp.PROBLEMS_3D, schemes or wp.SCHEMES_3D, threads=(1,), repeats=REPEATS,
-                  output_dir="/tmp/gsph-work-precision-3d")
+    ds = wp.study(problems or wp.PROBLEMS_3D, schemes or wp.SCHEMES_3D, sizes=sizes,
+                  threads=(1,), repeats=REPEATS, output_dir="/tmp/gsph-work-precision-3d")
     path = OUT / "work_precision_3d.nc"
-    ds = wp.merge_saved(ds, path, "scheme", schemes)
+    if schemes or problems or sizes:
+        ds = wp.merge_saved(ds, path, ("problem", "scheme", "n"))
     ds.to_netcdf(path)
+    write_summary(ds)
+
+
+def write_summary(ds):
+    """work_precision_3d.json and the diagrams from the study ``ds``."""
     summary = {"repeats": REPEATS}
     for prob in (p for p in wp.PROBLEMS_3D if p in set(ds.problem.values.tolist())):
         rows = {}
@@ -35,7 +44,7 @@ def main(schemes=None):
             if not len(n):
                 continue
             rows[scheme] = {"n": n.tolist(), "wall_time": wall.tolist(), "error": err.tolist(),
-                            "order": wp.fitted_order(npart, err, 3)}
+                            "order": wp.fitted_order(npart, err, wp.resolution_dim(prob))}
             for m in wp.PROBLEMS[prob].get("measures", ()):
                 rows[scheme][m] = wp._curve(ds, prob, scheme, 1, f"error_{m}")[3].tolist()
         base = rows["gsph2_cubic"]["wall_time"][-1]
@@ -50,6 +59,10 @@ def main(schemes=None):
 
 
 if __name__ == "__main__":
-    import sys
+    import argparse
 
-    main(sys.argv[1:] or None)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("schemes", nargs="*", help="schemes to (re)run (default: all)")
+    parser.add_argument("--problems", nargs="+", help="problems to (re)run (default: all)")
+    args = parser.parse_args()
+    main(args.schemes or None, args.problems)

@@ -14,24 +14,30 @@ from gsph.hydro.density import density_sums, smoothing_length
 from gsph.neighbours import find_pairs
 
 # the default scheme: rho*'s kernel is cut off smoothly, so the h iteration has a fixed
-# point to 1e-13 and E_pot(x, h(x)) is differentiable
+# point to 1e-13 and E_pot(x, h(x)) is differentiable; a compact kernel is smooth at its
+# support
 SCHEME = gsph.hydro.Godunov()
-NORM = SCHEME.kernel.norm(3)
-SNORM = SCHEME.kernel.smooth_norm(3)
+SCHEMES = {"gaussian": SCHEME, "wendland4": gsph.hydro.Godunov(kernel=gsph.kernels.WendlandC4())}
 
 
-def _pairs(pos, h):
-    return find_pairs(pos, SCHEME.kernel.q_max * math.sqrt(2.0) * h, 3)
+def _pairs(pos, h, scheme=SCHEME):
+    return find_pairs(pos, scheme.reach_factor * h, 3)
 
 
-def _self_consistent_h(pos, mass, h):
+def _rho_star(pos, mass, h, omega, scheme):
+    p = _pairs(pos, h, scheme)
+    kernel = scheme.kernel
+    _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
+                               mass, h, scheme.c_smooth, 3, kernel.norm(3),
+                               kernel.smooth_norm(3), kernel.q_max, kernel.code, omega)
+    return p, rho_star
+
+
+def _self_consistent_h(pos, mass, h, scheme=SCHEME):
     """The fixed point h = eta (m / rho*(x, c h))^(1/3) of the smoothing-length rule."""
     for _ in range(200):
-        p = _pairs(pos, h)
-        _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
-                                   mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
-                                   False, np.empty(0))
-        h_new = smoothing_length(mass, rho_star, 3, SCHEME.eta)
+        _, rho_star = _rho_star(pos, mass, h, np.empty(0), scheme)
+        h_new = smoothing_length(mass, rho_star, 3, scheme.eta)
         if np.max(np.abs(h_new / h - 1.0)) < 1e-13:
             return h_new
         h = h_new
@@ -44,29 +50,32 @@ def _cloud(n=400, seed=3):
     return pos, rng.uniform(0.5, 1.5, n) / n, rng
 
 
-def _correction(pos, mass, h, G=1.0):
+def _correction(pos, mass, h, G=1.0, scheme=SCHEME):
     acc, _, dphi_dh = Direct().compute(pos, mass, h, G=G, dphi_dh=True)
-    p = _pairs(pos, h)
     omega = np.empty(len(mass))
-    _, rho_star = density_sums(0, p.i, p.j, p.pos, p.wrap, p.half, p.owner, len(mass),
-                               mass, h, SCHEME.c_smooth, 3, NORM, SNORM, SCHEME.kernel.q_max,
-                               False, omega)
+    p, rho_star = _rho_star(pos, mass, h, omega, scheme)
+    kernel = scheme.kernel
     return acc, softening_accelerations(p, mass, h, rho_star, omega, dphi_dh,
-                                        SCHEME.c_smooth, 3, SNORM, SCHEME.kernel.q_max)
+                                        scheme.c_smooth, 3, kernel.smooth_norm(3),
+                                        kernel.q_max, kernel.code)
 
 
-def test_forces_are_the_gradient_of_the_potential_energy_through_h():
+@pytest.mark.parametrize("kernel", list(SCHEMES))
+def test_forces_are_the_gradient_of_the_potential_energy_through_h(kernel):
     """d/de E_pot(x + e v, h(x + e v)) = -sum_i m_i v_i . (a_i + a_corr,i), with h the
     self-consistent smoothing length: the correction is the whole dh/dx part (measured to
-    5e-10 of the total; without it 13% is missing)."""
+    5e-10 of the total; without it 13% is missing), for rho*'s Gaussian and for a
+    Wendland kernel (rho* with the kernel itself)."""
+    scheme = SCHEMES[kernel]
     pos, mass, rng = _cloud()
-    h = _self_consistent_h(pos, mass, np.full(len(mass), 0.3))
-    acc, corr = _correction(pos, mass, h)
+    h = _self_consistent_h(pos, mass, np.full(len(mass), 0.3), scheme)
+    acc, corr = _correction(pos, mass, h, scheme=scheme)
     v = rng.normal(size=pos.shape)
     eps = 1e-5
 
     def energy(x):
-        return 0.5 * np.sum(mass * Direct().compute(x, mass, _self_consistent_h(x, mass, h))[1])
+        return 0.5 * np.sum(mass * Direct().compute(x, mass, _self_consistent_h(x, mass, h,
+                                                                               scheme))[1])
 
     de = (energy(pos + eps * v) - energy(pos - eps * v)) / (2 * eps)
     plain = -np.sum(mass[:, None] * v * acc)

@@ -126,12 +126,12 @@ def test_single_particle_projects_to_analytic_profile():
 
 def test_wendland_projection_matches_quadrature():
     m, H = 1.5, 0.3
-    ds = _dataset(np.array([[0.02, 0.01, 0.0]]), [m], [H], kernel="WendlandC4()")
+    ds = _dataset(np.array([[0.02, 0.01, 0.0]]), [m], [H / WendlandC4.q_max], kernel="WendlandC4()")
     img = imaging.project(ds, "rho", npix=24, extent=[-0.4, 0.4, -0.4, 0.4])
     X, Y = np.meshgrid(_centres(img.x_edges), _centres(img.y_edges))
     R = np.hypot(X - 0.02, Y - 0.01)
     z = np.linspace(-H, H, 8001)  # trapezoid of W(sqrt(R^2 + z^2)) along the line of sight
-    w = WendlandC4().w(np.sqrt(R[..., None] ** 2 + z**2), H, dim=3)
+    w = WendlandC4().w(np.sqrt(R[..., None] ** 2 + z**2), H / WendlandC4.q_max, dim=3)
     exact = m * np.sum(0.5 * (w[..., 1:] + w[..., :-1]), axis=-1) * (z[1] - z[0])
     np.testing.assert_allclose(img.values.value, exact, rtol=1e-4, atol=1e-9 * exact.max())
     assert float(np.sum(img.values) * _area(img)) == pytest.approx(m, rel=1e-13)

@@ -36,6 +36,39 @@ def test_hot_spot_conserves_energy_and_momentum_to_round_off():
     assert sim.particle_updates < 0.7 * tl.sync_points * len(sim.pos)
 
 
+def test_sync_points_work_on_the_pairs_of_the_free_particles(monkeypatch):
+    """The pairs of a sync point (restricted searches, the limiter's wake-up rounds) are
+    exactly the full search's pairs with a free member, the limiter leaves none of them
+    more than LEVEL_GAP levels apart, and they are a fraction of all pairs."""
+    sim = gsph.Simulation(hot_spot(24), timesteps="individual")
+    tl = sim._timeline
+    seen = {"own": 0, "all": 0, "woken": 0}
+    limit = type(tl)._limit
+
+    def checked(self, f, pairs, queried, real_of, level, free, floor):
+        before = free.copy()
+        out = limit(self, f, pairs, queried, real_of, level, free, floor)
+        n = f.n_real
+        m = len(f.pos) - len(f.pairs.image_of)
+        full = sim._find_pairs(f.pos[:m], sim._reach_factor * f.h[:m], n)
+        want = full.touching(free, real_of)
+        got = out.touching(free, real_of)
+        assert got.n_pairs == out.n_pairs == want.n_pairs
+        key = lambda pl: np.sort(pl.i.astype(np.int64) * len(f.pos) + pl.j)
+        assert np.array_equal(key(got), key(want))
+        a, b = real_of[out.i], real_of[out.j]
+        assert np.all(np.abs(level[a] - level[b])[a != b] <= gsph.timeline.LEVEL_GAP)
+        seen["own"] += out.n_pairs
+        seen["all"] += full.n_pairs
+        seen["woken"] += int((free & ~before).sum())
+        return out
+
+    monkeypatch.setattr(type(tl), "_limit", checked)
+    sim.step()
+    assert seen["woken"] > 0  # wake-ups took the limiter's search rounds
+    assert seen["own"] < 0.8 * seen["all"]  # measured: 0.66 (the full search: 1)
+
+
 def test_single_level_is_the_global_step():
     """Where all limits agree within a factor 2, a block is one global step."""
     scene = gsph.problems.simple_wave(n=64, amplitude=1e-3)

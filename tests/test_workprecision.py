@@ -64,17 +64,32 @@ def test_merge_saved_replaces_only_the_rerun_rows(tmp_path):
 
     path = tmp_path / "study.nc"
     runs(["sod", "sod", "sedov_2d"], 1.0).to_netcdf(path)
-    merged = wp.merge_saved(runs(["sod"], 2.0), path, "problem", ["sod"])
+    merged = wp.merge_saved(runs(["sod"], 2.0), path, "problem")
     assert sorted(zip(merged.problem.values, merged.error.values)) == [("sedov_2d", 1.0),
                                                                         ("sod", 2.0)]
     new = runs(["sod"], 3.0)
-    assert wp.merge_saved(new, path, "problem", None) is new
-    assert wp.merge_saved(new, tmp_path / "missing.nc", "problem", ["sod"]) is new
+    assert wp.merge_saved(new, tmp_path / "missing.nc", "problem") is new
     # a rerun with a further measure: the kept rows get NaN for it
     extra = runs(["sod"], 4.0).assign(error_shock_radius=("run", [0.01]))
-    merged = wp.merge_saved(extra, path, "problem", ["sod"])
+    merged = wp.merge_saved(extra, path, "problem")
     radius = dict(zip(merged.problem.values, merged.error_shock_radius.values))
     assert radius["sod"] == 0.01 and np.isnan(radius["sedov_2d"])
+    # matched on several coordinates: only the rerun (problem, n) points are replaced
+    two = xr.Dataset({"error": ("run", [1.0, 1.0, 1.0])},
+                     coords={"problem": ("run", ["sod", "sod", "wave"]),
+                             "n": ("run", [40, 80, 40])})
+    two.to_netcdf(path)
+    point = xr.Dataset({"error": ("run", [5.0])},
+                       coords={"problem": ("run", ["sod"]), "n": ("run", [80])})
+    merged = wp.merge_saved(point, path, ("problem", "n"))
+    assert sorted(zip(merged.problem.values, merged.n.values.tolist(), merged.error.values)) \
+        == [("sod", 40, 1.0), ("sod", 80, 5.0), ("wave", 40, 1.0)]
+    # a longer name than the file's strings survives the next write and read
+    longer = xr.Dataset({"error": ("run", [6.0])},
+                        coords={"problem": ("run", ["pressure_ratio"]), "n": ("run", [80])})
+    wp.merge_saved(longer, path, ("problem", "n")).to_netcdf(tmp_path / "again.nc")
+    with xr.open_dataset(tmp_path / "again.nc") as again:
+        assert "pressure_ratio" in again.problem.values.tolist()
 
 
 class _ExactState:

@@ -22,8 +22,9 @@ pixel still deposits its whole mass (into the pixel that holds it when no pixel 
 lies within its support), and the pixel values of a projection times the pixel area add
 up to the mass of the particles in the image to round-off. Particles whose support spans
 more than 2^18 pixels are sampled without renormalisation (their sampling error,
-measured, is below 2e-7). For the Wendland C4 kernel (Dehnen & Aly 2012, MNRAS 425, 1068) the
-line-of-sight integral is computed by 24-point Gauss-Legendre quadrature.
+measured, is below 2e-7). For the Wendland C4 and C6 kernels (Dehnen & Aly 2012, MNRAS 425,
+1068; support radius H = q_max h, :mod:`gsph.kernels`) the line-of-sight integral is
+computed by 24-point Gauss-Legendre quadrature.
 
 The boundaries are those of the run (``ds.attrs["box_kinds"]``). Along a periodic axis
 an image as wide as the box wraps its pixels around it, and a narrower or wider one
@@ -43,7 +44,7 @@ import astropy.units as u
 import numba
 import numpy as np
 
-from .kernels import Gaussian, WendlandC4
+from .kernels import GAUSSIAN_SHARP, Gaussian, WendlandC4, WendlandC6, wendland_shape
 from .units import UnitSystem
 
 __all__ = ["Image", "project", "section"]
@@ -52,7 +53,7 @@ __all__ = ["Image", "project", "section"]
 _PLANE = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
 _AXIS_NAMES = "xyz"
 
-_GAUSSIAN, _WENDLAND = 0, 1
+_GAUSSIAN = GAUSSIAN_SHARP  # kernel codes: a Wendland kernel's own (gsph.kernels)
 _PROJECTION, _SLICE, _MAP = 0, 1, 2
 #: Largest footprint (pixels) whose samples are renormalised; scratch size of the deposit.
 _NORMALISE_MAX = 2 ** 18
@@ -76,18 +77,16 @@ class Image(NamedTuple):
 
 # ----------------------------------------------------------------------------- kernels
 @numba.njit(cache=True)
-def _wendland_f(q):
-    """Wendland C4 shape (1 - q)^6 (1 + 6 q + 35/3 q^2) for q < 1, else 0 (2D and 3D)."""
-    if q >= 1.0:
-        return 0.0
-    t = 1.0 - q
-    t2 = t * t
-    return t2 * t2 * t2 * (1.0 + 6.0 * q + 35.0 / 3.0 * q * q)
+def _wendland_f(q, kern):
+    """Shape f(q) of the Wendland kernel with code ``kern`` for q < 1, else 0 (2D and 3D,
+    :func:`gsph.kernels.wendland_shape`)."""
+    return wendland_shape(q, kern, 3)[0]
 
 
 @numba.njit(cache=True)
 def _footprint(r2, h, dz2, kern, mode, norm, q_max2, nodes, weights):
-    """Kernel footprint F at squared in-plane distance ``r2`` (see the module docstring)."""
+    """Kernel footprint F at squared in-plane distance ``r2`` (see the module docstring);
+    for a Wendland kernel (``kern`` its code) ``h`` is its support radius H."""
     h2 = h * h
     if kern == _GAUSSIAN:
         if mode == _PROJECTION:
@@ -109,16 +108,16 @@ def _footprint(r2, h, dz2, kern, mode, norm, q_max2, nodes, weights):
             z_max = math.sqrt(h2 - r2)
             for k in range(nodes.size):
                 z = 0.5 * z_max * (nodes[k] + 1.0)
-                total += weights[k] * _wendland_f(math.sqrt(r2 + z * z) / h)
+                total += weights[k] * _wendland_f(math.sqrt(r2 + z * z) / h, kern)
             return norm / (h2 * h) * z_max * total
         t_max = math.acosh(h / rr)  # an entire integrand in t
         for k in range(nodes.size):
             c = math.cosh(0.5 * t_max * (nodes[k] + 1.0))
-            total += weights[k] * _wendland_f(rr * c / h) * rr * c
+            total += weights[k] * _wendland_f(rr * c / h, kern) * rr * c
         return norm / (h2 * h) * t_max * total
     if mode == _SLICE:
-        return norm / (h2 * h) * _wendland_f(math.sqrt(r2 + dz2) / h)
-    return norm / h2 * _wendland_f(math.sqrt(r2) / h)
+        return norm / (h2 * h) * _wendland_f(math.sqrt(r2 + dz2) / h, kern)
+    return norm / h2 * _wendland_f(math.sqrt(r2) / h, kern)
 
 
 @numba.njit(cache=True)
@@ -132,7 +131,7 @@ def _integral(h, dz2, kern, mode, norm, q_max2, nodes, weights):
     total = 0.0
     for k in range(nodes.size):
         q = a + 0.5 * (1.0 - a) * (nodes[k] + 1.0)
-        total += weights[k] * q * _wendland_f(q)
+        total += weights[k] * q * _wendland_f(q, kern)
     return math.pi * norm / h * (1.0 - a) * total
 
 
@@ -216,17 +215,19 @@ def _deposit(px, py, dz, h, q, x0, dx, nx, wrap_x, y0, dy, ny, wrap_y, kern, mod
 
 # ------------------------------------------------------------------------- validation
 def _kernel(ds):
-    """The snapshot's kernel from ``ds.attrs["kernel"]`` ('Gaussian(q_max=3.0)', 'WendlandC4()')."""
+    """The snapshot's kernel from ``ds.attrs["kernel"]`` ('Gaussian(q_max=3.0)',
+    'WendlandC4()', 'WendlandC6()': the repr of the scheme's kernel)."""
     text = str(ds.attrs.get("kernel", ""))
     # a smooth cut-off differs from the truncation by exp(-q_max^2) of the peak: images
     # draw both with the truncated Gaussian's projection
     match = re.fullmatch(r"Gaussian\(q_max=([0-9.eE+-]+)(, cut='smooth')?\)", text)
     if match:
         return Gaussian(float(match.group(1)))
-    if text == "WendlandC4()":
-        return WendlandC4()
+    for cls in (WendlandC4, WendlandC6):
+        if text == f"{cls.__name__}()":
+            return cls()
     raise ValueError(f"unknown kernel {text!r} in the snapshot's attrs['kernel']; images know "
-                     "'Gaussian(q_max=...)' and 'WendlandC4()'")
+                     "'Gaussian(q_max=...)', 'WendlandC4()' and 'WendlandC6()'")
 
 
 def _axis(axis, dim):
@@ -426,11 +427,14 @@ def _render(ds, field, axis, npix, extent, periodic, weight, mode, coord):
                      for vals, flip in deposits], axis=1))
     cols = {k: np.ascontiguousarray(np.concatenate(v)) for k, v in columns.items()}
     dx, dy = (bounds[1] - bounds[0]) / nx, (bounds[3] - bounds[2]) / ny
-    kern = _WENDLAND if isinstance(kernel, WendlandC4) else _GAUSSIAN
     norm = kernel.norm(2 if mode == _MAP else 3)
-    out = _deposit(cols["x"], cols["y"], cols["dz"], cols["h"], cols["q"], bounds[0], dx, nx,
-                   wrap[0], bounds[2], dy, ny, wrap[1], kern, mode, norm,
-                   float(kernel.q_max), _GL_NODES, _GL_WEIGHTS)
+    if isinstance(kernel, Gaussian):
+        kern, q_max, widths = _GAUSSIAN, float(kernel.q_max), cols["h"]
+    else:  # the Wendland footprints take the support radius H = q_max h
+        kern, q_max, widths = kernel.code, 1.0, kernel.support(cols["h"])
+    out = _deposit(cols["x"], cols["y"], cols["dz"], widths, cols["q"], bounds[0], dx, nx,
+                   wrap[0], bounds[2], dy, ny, wrap[1], kern, mode, norm, q_max, _GL_NODES,
+                   _GL_WEIGHTS)
 
     length_unit = u.Unit(ds["x"].attrs["units"]) if "units" in ds["x"].attrs else \
         us.unit("length", dim)  # the snapshot's own name of the code unit (pc, not cm)

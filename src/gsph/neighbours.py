@@ -52,6 +52,10 @@ _MIN_CELLS = 64
 _MAX_CSR_CHUNKS = 16
 # Candidates per chunk in the fill pass.
 _CHUNK = 256
+# Above this fraction of rows, a restricted search is the full one and PairList.touching
+# (measured cost of the rowwise search: about 3x / 2x the fraction of a full one in
+# 3D / 2D, scattered or compact rows).
+_ROWWISE_MAX = {1: 0.3, 2: 0.4, 3: 0.3}
 
 
 class PairList:
@@ -79,6 +83,9 @@ class PairList:
     owner : ndarray of int32, shape (N + M,)
         The particle a pair term of each particle goes to: itself for the real particles,
         the real particle of a periodic image, -1 (none) for ghosts and their images.
+    rows : ndarray of bool, shape (N + M,), or None
+        None when it holds all the pairs of the points; else the points all of whose pairs
+        it holds (``find_pairs(..., rows=)``: those pairs and no other; :meth:`touching`).
 
     Notes
     -----
@@ -87,14 +94,15 @@ class PairList:
     solver's kernels use none of them.
     """
 
-    __slots__ = ("i", "j", "pos", "wrap", "half", "owner", "image_of", "shift", "_n", "_poff",
-                 "_order", "_csr", "_geom")
+    __slots__ = ("i", "j", "pos", "wrap", "half", "owner", "image_of", "shift", "rows", "_n",
+                 "_poff", "_order", "_csr", "_geom")
 
     def __init__(self, i, j, pos, wrap, half, owner, poff, order,
-                 image_of=np.empty(0, np.int64), shift=np.empty((0, 3), np.int64)):
+                 image_of=np.empty(0, np.int64), shift=np.empty((0, 3), np.int64), rows=None):
         self.i, self.j = i, j
         self.pos, self.wrap, self.half = pos, wrap, half
         self.owner, self.image_of, self.shift = owner, image_of, shift
+        self.rows = rows
         self._n, self._poff, self._order = len(pos), poff, order
         self._csr = None
         self._geom = None
@@ -184,7 +192,8 @@ class PairList:
         hit[real] = rows[of[real]]
         keep = np.flatnonzero(hit[self.i] | hit[self.j])
         return PairList(self.i[keep], self.j[keep], self.pos, self.wrap, self.half,
-                        self.owner, None, None, self.image_of, self.shift)
+                        self.owner, None, None, self.image_of, self.shift,
+                        hit if self.rows is None else hit & self.rows)
 
     def __repr__(self):
         images = f", n_images={len(self.image_of)}" if len(self.image_of) else ""
@@ -439,8 +448,10 @@ def _scan_run(s0, s1, t, x0, x1, x2, rb, mode, ghost_b, n_real, sx, sy, sz, sh,
 
 @nb.njit(cache=True)
 def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, okb, sel, oj):
-    """All pairs found by the particle in sorted slot ``t``.
+                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, okb, sel, oj,
+                rowwise):
+    """All pairs found by the particle in sorted slot ``t`` (``rowwise``: all its pairs,
+    itself included, whoever would find them).
 
     Returns the pair counter after the search, starting from `k`; when
     `write`, pairs go to slots ``k:kend``.
@@ -456,14 +467,19 @@ def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half
     rb = sh[t]
     lb = slev[t]
     ghost_b = b >= n_real
-    for lv in range(lb, rmax.shape[0]):
+    for lv in range(0 if rowwise else lb, rmax.shape[0]):
         # Which pairs this finder is responsible for, and how far it looks:
         # a pair of two levels is found by the smaller reach (it looks as far
         # as the largest reach of the other level); a pair within one level
         # by the larger reach (ties: smaller sorted slot), or, in half-space
-        # levels (nearly uniform reach), by the smaller sorted slot.
+        # levels (nearly uniform reach), by the smaller sorted slot. Rowwise,
+        # every level as far as its largest reach or the finder's, the rule of
+        # the half-space levels taking every candidate (r < the larger reach).
         smin = 0
-        if lv != lb:
+        if rowwise:
+            mode = _HALF
+            rad = max(rb, rmax[lv])
+        elif lv != lb:
             mode = _GATHER
             rad = rmax[lv]
         elif halfsp[lv]:
@@ -532,48 +548,51 @@ def _search_one(t, write, k, kend, sp, sidx, slev, n_real, start, lo, wrap, half
 
 
 @hot_loop
-def _count_pairs(blocks, bsize, sp, sidx, slev, n_real, start, lo, wrap, half, per,
-                 ncell, inv, csz, cell_base, rmax, halfsp, slack):
-    """Number of pairs found by each sorted slot (count pass).
+def _count_pairs(slots, blocks, bsize, sp, sidx, slev, n_real, start, lo, wrap, half,
+                 per, ncell, inv, csz, cell_base, rmax, halfsp, slack, rowwise):
+    """Number of pairs found by each finder of ``slots`` (sorted slots; count pass).
 
-    Slots are processed in blocks of `bsize`, visited in the scattered order
+    Finders are processed in blocks of `bsize`, visited in the scattered order
     `blocks` so that the static thread partition stays load-balanced.
     """
-    n = sp.shape[1]
+    m = slots.shape[0]
     db = np.empty(0, np.int64)
     di = np.empty(0, np.int32)
-    counts = np.empty(n, np.int64)
+    counts = np.empty(m, np.int64)
     for q in nb.prange(blocks.shape[0]):
-        t0 = blocks[q] * bsize
-        for t in range(t0, min(t0 + bsize, n)):
-            counts[t] = _search_one(t, False, 0, 0, sp, sidx, slev, n_real, start, lo,
-                                    wrap, half, per, ncell, inv, csz, cell_base, rmax,
-                                    halfsp, slack, db, db, di)
+        u0 = blocks[q] * bsize
+        for u in range(u0, min(u0 + bsize, m)):
+            counts[u] = _search_one(slots[u], False, 0, 0, sp, sidx, slev, n_real, start,
+                                    lo, wrap, half, per, ncell, inv, csz, cell_base, rmax,
+                                    halfsp, slack, db, db, di, rowwise)
     return counts
 
 
 @hot_loop
-def _fill_pairs(blocks, bsize, poff, sp, sidx, slev, n_real, start, lo, wrap, half,
-                per, ncell, inv, csz, cell_base, rmax, halfsp, slack, oi, oj):
-    """Fill pass: slot ``t`` writes its pairs at ``poff[t]:poff[t + 1]``.
+def _fill_pairs(slots, blocks, bsize, poff, sp, sidx, slev, n_real, start, lo, wrap,
+                half, per, ncell, inv, csz, cell_base, rmax, halfsp, slack, rowwise, oi,
+                oj):
+    """Fill pass: finder ``u`` (sorted slot ``slots[u]``) writes its pairs at
+    ``poff[u]:poff[u + 1]``.
 
-    Returns the number of slots whose fill disagreed with the count pass
+    Returns the number of finders whose fill disagreed with the count pass
     (always 0 unless something is badly wrong; then the caller raises).
     """
-    n = sp.shape[1]
+    m = slots.shape[0]
     bad = np.zeros(blocks.shape[0], np.int64)
     for q in nb.prange(blocks.shape[0]):
         okb = np.empty(_CHUNK, np.int64)
         sel = np.empty(_CHUNK, np.int64)
-        t0 = blocks[q] * bsize
-        for t in range(t0, min(t0 + bsize, n)):
-            k = _search_one(t, True, poff[t], poff[t + 1], sp, sidx, slev, n_real,
+        u0 = blocks[q] * bsize
+        for u in range(u0, min(u0 + bsize, m)):
+            t = slots[u]
+            k = _search_one(t, True, poff[u], poff[u + 1], sp, sidx, slev, n_real,
                             start, lo, wrap, half, per, ncell, inv, csz, cell_base,
-                            rmax, halfsp, slack, okb, sel, oj)
-            if k != poff[t + 1]:
+                            rmax, halfsp, slack, okb, sel, oj, rowwise)
+            if k != poff[u + 1]:
                 bad[q] += 1
             b = sidx[t]
-            for k in range(poff[t], poff[t + 1]):
+            for k in range(poff[u], poff[u + 1]):
                 oi[k] = b
     return bad.sum()
 
@@ -817,8 +836,9 @@ def _level_grids(reach, dim, boxl):
 
 
 def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False),
-               n_real=None):
-    """Find all particle pairs closer than the larger of their two reaches.
+               n_real=None, rows=None):
+    """Find all particle pairs closer than the larger of their two reaches (or those
+    of some particles only).
 
     Parameters
     ----------
@@ -837,7 +857,13 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     n_real : int, optional
         Particles with index ``>= n_real`` are ghosts; ghost-ghost pairs are
         skipped.  Default: all particles are real.
-
+    rows : array_like of bool, shape (N,), optional
+        Only the pairs with a member in ``rows`` (a periodic image counting as the
+        particle it copies), found by the rows alone on the same cell grid: exactly the
+        pairs of the full search that touch ``rows``, each once and with its ``i``, in a
+        deterministic order (by row, in the rows' sorted cell order), at a cost
+        proportional to the rows' pairs (plus an O(N) sort); where the rows are more
+        than ``_ROWWISE_MAX`` of the particles, the full search's, in its order.
     Returns
     -------
     PairList
@@ -847,12 +873,14 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
         with as many periodic images as the reach needs (``PairList.image_of``,
         ``shift``): then every interaction of a particle with another one's
         image, or with its own, is one pair of a particle and an image, once.
+        With ``rows``, the pairs that touch them (``PairList.rows``: the mask over
+        particles and images).
 
     Raises
     ------
     ValueError
-        On bad shapes, non-finite values, non-positive reach, or particles
-        outside a periodic box.
+        On bad shapes, non-finite values, non-positive reach, particles
+        outside a periodic box, or ``rows`` not a boolean mask of the particles.
 
     Notes
     -----
@@ -866,20 +894,32 @@ def find_pairs(pos, reach, dim, lo=None, hi=None, periodic=(False, False, False)
     pos, reach, dim, lo, hi, per, n_real = _validate(pos, reach, dim, lo, hi,
                                                      periodic, n_real)
     n = pos.shape[0]
+    if rows is not None:
+        rows = np.asarray(rows)
+        if rows.dtype != np.bool_ or rows.shape != (n,):
+            raise ValueError(f"rows must be a boolean mask of shape ({n},), got dtype "
+                             f"{rows.dtype} and shape {rows.shape}")
+        if rows.all():
+            rows = None
+        elif np.count_nonzero(rows) > _ROWWISE_MAX[dim] * n:
+            full = find_pairs(pos, reach, dim, lo, hi, periodic, n_real)
+            return full.touching(rows, np.concatenate([np.arange(n), full.image_of]))
     rmax = float(reach.max())
     small = tuple(per[d] and rmax >= 0.5 * (hi[d] - lo[d]) for d in range(3))
     if not any(small):
-        return _search(pos, reach, dim, lo, hi, per, n_real)
+        return _search(pos, reach, dim, lo, hi, per, n_real, rows)
     img, image_of, shift = _periodic_images(pos, rmax, lo, hi, small)
     search_per = tuple(p and not s for p, s in zip(per, small))
+    if rows is not None:
+        rows = np.concatenate([rows, rows[image_of]])
     pl = _search(np.concatenate([pos, img]), np.concatenate([reach, reach[image_of]]), dim,
-                 lo, hi, search_per, n_real)
+                 lo, hi, search_per, n_real, rows)
     keep = _unique_image_pairs(pl.i, pl.j, n, n_real, image_of, shift)
     owner = pl.owner
     real_image = image_of < n_real
     owner[n:][real_image] = image_of[real_image]
     return PairList(pl.i[keep], pl.j[keep], pl.pos, pl.wrap, pl.half, owner, None, None,
-                    image_of, shift)
+                    image_of, shift, rows)
 
 
 def _periodic_images(pos, rmax, lo, hi, small):
@@ -934,11 +974,16 @@ def _unique_image_pairs(pi, pj, n, n_real, image_of, shift):
     return keep
 
 
-def _search(pos, reach, dim, lo, hi, per, n_real):
+def _search(pos, reach, dim, lo, hi, per, n_real, rows):
     """The search of :func:`find_pairs` on validated arguments, minimum image in the
-    periodic dimensions ``per``."""
+    periodic dimensions ``per``, restricted to the pairs of ``rows`` (a mask, or None).
+
+    A restricted search is rowwise: every row finds all its pairs, on the same grid and
+    with the same distances as the full search, and :func:`_as_found` keeps each once,
+    as the full search's finder would have found it.
+    """
     if dim == 1:
-        return _find_pairs_1d(pos, reach, lo, hi, bool(per[0]), n_real)
+        return _find_pairs_1d(pos, reach, lo, hi, bool(per[0]), n_real, rows)
     n = pos.shape[0]
     p3 = np.zeros((n, 3))
     p3[:, :dim] = pos[:, :dim]
@@ -967,14 +1012,42 @@ def _search(pos, reach, dim, lo, hi, per, n_real):
     grid = (start, lo3, wrap, half, per_arr, ncell, inv, csz, cell_base, rmax, halfsp,
             slack)
     bsize = 64
-    blocks = _scattered_blocks((n + bsize - 1) // bsize)
-    work = 8 * n  # a rough count of candidate pairs: picks the serial or parallel loop
-    counts = _count_pairs(work, blocks, bsize, sp, order, slev, n_real, *grid)
+    rowwise = rows is not None
+    slots = np.flatnonzero(rows[order]) if rowwise else np.arange(n)
+    blocks = _scattered_blocks(-(-len(slots) // bsize))
+    work = 8 * len(slots)  # a rough count of candidate pairs: the serial or parallel loop
+    counts = _count_pairs(work, slots, blocks, bsize, sp, order, slev, n_real, *grid,
+                          rowwise)
     poff, oi, oj = _pair_arrays(counts)
-    bad = _fill_pairs(work, blocks, bsize, poff, sp, order, slev, n_real, *grid, oi, oj)
+    bad = _fill_pairs(work, slots, blocks, bsize, poff, sp, order, slev, n_real, *grid,
+                      rowwise, oi, oj)
     if bad:
         raise RuntimeError("neighbour search: fill pass disagrees with count pass")
+    if rowwise:
+        rank = np.empty(n, np.int64)
+        rank[order] = np.arange(n)
+        oi, oj = _as_found(oi, oj, rows, rank, level, halfsp[level], reach)
+        return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), None, None, rows=rows)
     return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), poff, order)
+
+
+def _as_found(oi, oj, rows, rank, level, halfsp, reach):
+    """The pairs of a rowwise search (``oi`` the row that found them, itself included),
+    each once, as the full search finds it: the lower reach level finds, in one level
+    the smaller sorted slot (``rank``) where the level is searched by half-space
+    (``halfsp``, per particle), else the larger reach (ties: the smaller slot); in 1D
+    (``level`` None) the larger reach, ties the smaller index."""
+    keep = (oi != oj) & ~(rows[oj] & (rank[oj] < rank[oi]))  # a pair of two rows: once
+    i, j = oi[keep], oj[keep]
+    ri, rj = reach[i], reach[j]
+    if level is None:
+        flip = (rj > ri) | ((rj == ri) & (j < i))
+    else:
+        li, lj = level[i], level[j]
+        first = rank[j] < rank[i]
+        flip = (lj < li) | ((lj == li) & np.where(halfsp[i], first,
+                                                   (rj > ri) | ((rj == ri) & first)))
+    return np.where(flip, j, i), np.where(flip, i, j)
 
 
 def _owners(n, n_real):
@@ -985,22 +1058,27 @@ def _owners(n, n_real):
 
 
 @hot_loop
-def _sweep_1d(xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, counts):
-    """1D pair search on positions sorted by x (`xs`, reaches `rs`, particle `sidx`).
+def _sweep_1d(slots, xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, counts,
+              rowwise, radius):
+    """1D pair search on positions sorted by x (`xs`, reaches `rs`, particle `sidx`) by
+    the finders in the sorted slots ``slots``.
 
     Slot ``t`` keeps the pairs within its reach that it owns: the larger reach, ties
-    to the smaller particle index, so each pair is found once. Periodic: the sorted
-    ring is walked past its ends with an image shift of ``length`` (reach < length/2
-    keeps the two directions from finding the same pair). Count pass (``write``
-    False) or fill pass at ``poff[t]``; dx = x_i - x_j, i the finder.
+    to the smaller particle index, so each pair is found once (``rowwise``: all its
+    pairs, out to ``radius``, the largest reach, each at the distance its owner
+    measures). Periodic: the sorted ring is walked past its ends with an image shift of
+    ``length`` (reach < length/2 keeps the two directions from finding the same pair).
+    Count pass (``write`` False) or fill pass at ``poff[u]`` for finder ``u``; dx = x_i -
+    x_j, i the finder.
     """
     n = xs.shape[0]
-    for t in nb.prange(n):
+    for u in nb.prange(slots.shape[0]):
+        t = slots[u]
         xt = xs[t]
         rt = rs[t]
         a = sidx[t]
         ghost = a >= n_real
-        k = poff[t] if write else 0
+        k = poff[u] if write else 0
         for direction in (1, -1):
             for step in range(1, n):
                 s = t + direction * step
@@ -1011,39 +1089,51 @@ def _sweep_1d(xs, rs, sidx, n_real, length, periodic, write, poff, oi, oj, count
                     s -= direction * n
                     shift = direction * length
                 d = direction * (xs[s] + shift - xt)
-                if d >= rt:
+                if d >= (radius if rowwise else rt):
                     break
                 b = sidx[s]
                 if ghost and b >= n_real:
                     continue
                 rb = rs[s]
-                if rt > rb or (rt == rb and a < b):
+                own = rt > rb or (rt == rb and a < b)
+                if rowwise and not own:  # as s measures it, walking back to t
+                    d = -direction * (xt - shift - xs[s])
+                if (d < max(rt, rb)) if rowwise else own:
                     if write:
                         oi[k] = a
                         oj[k] = b
                     k += 1
-        counts[t] = k - (poff[t] if write else 0)
+        counts[u] = k - (poff[u] if write else 0)
 
 
-def _find_pairs_1d(pos, reach, lo, hi, periodic, n_real):
-    """`find_pairs` in 1D by sort and sweep (see the module notes)."""
+def _find_pairs_1d(pos, reach, lo, hi, periodic, n_real, rows):
+    """`find_pairs` in 1D by sort and sweep (see the module notes), restricted to the
+    pairs of ``rows`` (a mask, or None) as :func:`_search` does."""
     x = np.ascontiguousarray(pos[:, 0])
     order = np.argsort(x, kind="stable")
     xs = x[order]
     rs = reach[order]
     n = x.shape[0]
     length = float(hi[0] - lo[0]) if periodic else 0.0
-    work = 8 * n
-    counts = np.empty(n, np.int64)
+    rowwise = rows is not None
+    slots = np.flatnonzero(rows[order]) if rowwise else np.arange(n)
+    work = 8 * len(slots)
+    counts = np.empty(len(slots), np.int64)
     none = np.empty(0, np.int32)
-    _sweep_1d(work, xs, rs, order, n_real, length, periodic, False, np.empty(0, np.int64),
-              none, none, counts)
+    args = (xs, rs, order, n_real, length, periodic)
+    _sweep_1d(work, slots, *args, False, np.empty(0, np.int64), none, none, counts,
+              rowwise, float(rs.max()))
     poff, oi, oj = _pair_arrays(counts)
-    _sweep_1d(work, xs, rs, order, n_real, length, periodic, True, poff, oi, oj, counts)
+    _sweep_1d(work, slots, *args, True, poff, oi, oj, counts, rowwise, float(rs.max()))
     p3 = np.zeros((n, 3))
     p3[:, 0] = x
     wrap = np.array([length, 0.0, 0.0])
     half = np.array([0.5 * length if periodic else np.inf, np.inf, np.inf])
+    if rowwise:
+        rank = np.empty(n, np.int64)
+        rank[order] = np.arange(n)
+        oi, oj = _as_found(oi, oj, rows, rank, None, None, reach)
+        return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), None, None, rows=rows)
     return PairList(oi, oj, p3, wrap, half, _owners(n, n_real), poff, order)
 
 

@@ -504,7 +504,9 @@ class Simulation:
         speeds of those particles alone, over their pairs (``PairList.touching``); the
         others take theirs from ``stale`` (``rho``, ``grad_rho``, ``grad_p``, ``grad_v``,
         ``v_sig``: individual time steps' values of their last step; their pressure and
-        sound speed follow from their current u). ``h_next`` is then that of ``rows``.
+        sound speed follow from their current u). ``h_next`` is then that of ``rows``,
+        and ``pairs`` only those of ``rows`` and their ghosts (a search restricted to
+        them, or the one :func:`gsph.smoothing.consistent_h` left for them).
         """
         if self._fields is not None:
             return self._fields
@@ -519,9 +521,13 @@ class Simulation:
         if self._next_density is not None:
             pairs, rho, rho_star, _ = self._next_density
             self._next_density = None
-        else:
+            if pairs.rows is not None and (rows is None
+                                           or not np.array_equal(pairs.rows[:n], rows)):
+                rho = None  # the pairs and sums of other particles
+        if rho is None:
             pairs = self._find_pairs(np.concatenate([self.pos, gpos]),
-                                     np.concatenate([reach, reach[parent]]), n)
+                                     np.concatenate([reach, reach[parent]]), n, rows,
+                                     parent)
         if len(pairs.image_of):  # periodic images of real particles and ghosts
             src = pairs.image_of
             gpos = pairs.pos[n:]
@@ -538,8 +544,8 @@ class Simulation:
         sub = pairs if rows is None else pairs.touching(rows)
         if rho is None:
             rho, rho_star = self._density_sums(sub, f.mass, f.h, n, np.empty(0))
-            if rows is not None:
-                rho = np.where(rows, rho, stale.rho)
+        if rows is not None:
+            rho = np.where(rows, rho, stale.rho)
         f.rho[:n] = rho
         f.p[:n] = (self.gamma - 1.0) * rho * self.u
         f.c[:n] = np.sqrt(self.gamma * f.p[:n] / rho)
@@ -550,7 +556,7 @@ class Simulation:
         f.v_sig = np.empty(n)
         gradients_and_signal_speed(sub.n_pairs, sub.i, sub.j, sub.pos, sub.wrap, sub.half,
                                    sub.owner, n, f.mass, f.h, f.rho, f.p, f.c, f.vel,
-                                   self.dim, self._norm, q_max, rule.kernel.smooth,
+                                   self.dim, self._norm, q_max, rule.kernel.code,
                                    rule.needs_gradients,
                                    f.grad_rho, f.grad_p, f.grad_v, f.v_sig)
         if rows is not None:
@@ -563,17 +569,21 @@ class Simulation:
         self._fields = f
         return f
 
-    def _find_pairs(self, pos, reach, n_real):
-        """The neighbour pairs of ``pos`` (real particles, then ghosts) within ``reach``."""
+    def _find_pairs(self, pos, reach, n_real, rows=None, parent=None):
+        """The neighbour pairs of ``pos`` (real particles, then ghosts) within ``reach``;
+        with ``rows`` (a mask of the real particles) only those of ``rows`` and of their
+        ghosts (``parent``: the real particle of each ghost)."""
+        if rows is not None:
+            rows = np.concatenate([rows, rows[parent]])
         return find_pairs(pos, reach, self.dim, lo=self.box.lo, hi=self.box.hi,
-                          periodic=self.box.periodic, n_real=n_real)
+                          periodic=self.box.periodic, n_real=n_real, rows=rows)
 
     def _density_sums(self, pairs, mass, h, n_real, omega):
         """rho and rho* of the real particles over ``pairs`` (and Omega into ``omega``)."""
         rule = self._h_rule
         return density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                             pairs.owner, n_real, mass, h, rule.c_smooth, self.dim,
-                            self._norm, self._snorm, rule.kernel.q_max, rule.kernel.smooth,
+                            self._norm, self._snorm, rule.kernel.q_max, rule.kernel.code,
                             omega)
 
     #: Gravity step limit dt <= GRAVITY_ETA sqrt(h_i / |a_i|) (h: the Gaussian width).
@@ -650,7 +660,8 @@ class Simulation:
             pairs, _, rho_star, omega = self._next_density
             self._g_acc += softening_accelerations(pairs, self.mass, self.h, rho_star, omega,
                                                    out[2], rule.c_smooth, self.dim,
-                                                   self._snorm, rule.kernel.q_max)
+                                                   self._snorm, rule.kernel.q_max,
+                                                   rule.kernel.code)
 
     def step(self, dt=None):
         """Advance one step of at most ``dt`` (the smallest step limit when None), or with

@@ -35,21 +35,26 @@ def consistent_h(sim, rows=None, dt=None):
     time since the prepared fields were computed, a number or one per row) from h exp(dt
     div v / d), the continuity equation with their velocity divergence. Each pass sums
     only the rows not yet converged (:func:`gsph.hydro.density.smoothed_density_rows`),
-    over a neighbour search reaching ``H_MARGIN`` beyond their h (searched again when an
-    h outgrows it); a row within ``H_ONE_STEP`` takes its last step unchecked, and the
-    final pass (a search at the new h and the sums of all particles) checks it.
+    over a neighbour search of the rows reaching ``H_MARGIN`` beyond their h (searched
+    again when an h outgrows it); a row within ``H_ONE_STEP`` takes its last step
+    unchecked, and the final pass (a search at the new h and the sums) checks it.
 
     ``rows``: an int array of the real particles to iterate (default all); the others
-    keep their h. Returns the new h of all particles, and leaves the final pass's pairs
-    and rho, rho*, Omega (Omega with the dh/dx terms only) in ``sim._next_density`` for
-    the next prepared fields and gravity update: those a restart computes from the same
-    state. SimulationError if a particle does not converge in ``H_MAX_ITER`` passes, or
-    has no solution (too few particles in reach).
+    keep their h, and the searches and sums are those of the rows alone (the pairs of
+    the rows and their ghosts: ``find_pairs(..., rows=)``), but for a final pass of all
+    where the gravity's dh/dx terms need every particle's Omega. Returns the new h of
+    all particles, and leaves the final pass's pairs and rho, rho*, Omega (Omega with the
+    dh/dx terms only; rho and rho* complete for the rows only when the pairs are theirs,
+    ``PairList.rows``) in ``sim._next_density`` for the next prepared fields and gravity
+    update: those a restart computes from the same state. SimulationError if a particle
+    does not converge in ``H_MAX_ITER`` passes, or has no solution (too few particles in
+    reach).
     """
     from .simulation import SimulationError
 
     n, d = len(sim.pos), sim.dim
     rule = sim._h_rule
+    some = None  # the mask of the rows, where not all
     if rows is None:
         rows = np.arange(n)
     else:
@@ -59,20 +64,24 @@ def consistent_h(sim, rows=None, dt=None):
                                 or np.unique(rows).size < rows.size)):
             raise ValueError(f"rows must be distinct indices of the {n} particles, got "
                              f"{rows!r}")
+        some = np.zeros(n, bool)
+        some[rows] = True
     closed = (sim.box.periodic | sim.box.walls)[:d]
     extent = np.where(closed, sim.box.length[:d], np.ptp(sim.pos[:, :d], axis=0))
     h_max = 2.0 * float(np.sqrt(np.sum(extent ** 2))) / sim._reach_factor
 
-    def search(h_of):
-        """Pairs within the reach of ``h_of``, and the real particle each searched
-        point (particles, mirror ghosts, periodic images) copies."""
+    def search(h_of, mask):
+        """Pairs within the reach of ``h_of`` (those of the particles ``mask`` and their
+        ghosts, or all where None), and the real particle each searched point (particles,
+        mirror ghosts, periodic images) copies."""
         reach = sim._reach_factor * h_of
         src = np.arange(n)
-        gpos = np.empty((0, 3))
+        gpos, parent = np.empty((0, 3)), src[:0]
         if "boundaries" in sim.plan:
             gpos, _, parent, _ = sim.box.ghosts(sim.pos, sim.vel, reach.max())
             src = np.concatenate([src, parent])
-        pairs = sim._find_pairs(np.concatenate([sim.pos, gpos]), reach[src], n)
+        pairs = sim._find_pairs(np.concatenate([sim.pos, gpos]), reach[src], n, mask,
+                                parent)
         return pairs, np.concatenate([src, src[pairs.image_of]])
 
     h = sim.h.copy()
@@ -84,10 +93,10 @@ def consistent_h(sim, rows=None, dt=None):
     todo = np.arange(len(rows))  # the rows iterated, as indices of ``rows``
     h_search = near = failure = None
     for _ in range(H_MAX_ITER):
-        if not todo.size:  # the final pass: the sums of all at h check the rows
-            pairs, copies = search(h)
-            omega = np.empty(n if sim.gravity is not None and sim.gravity.dh_terms
-                             else 0)
+        if not todo.size:  # the final pass: the sums at h check the rows
+            dh_terms = sim.gravity is not None and sim.gravity.dh_terms
+            pairs, copies = search(h, None if dh_terms else some)
+            omega = np.empty(n if dh_terms else 0)
             rho, rho_star = sim._density_sums(pairs, sim.mass[copies], h[copies], n,
                                                omega)
             res = h[rows] / smoothing_length(sim.mass[rows], rho_star[rows], d,
@@ -103,7 +112,7 @@ def consistent_h(sim, rows=None, dt=None):
         if h_search is None or np.any(h[idx] > h_search[idx]):
             h_search = (1.0 + H_MARGIN) * (h if h_search is None else
                                                 np.maximum(h_search, h))
-            near, src = search(h_search)
+            near, src = search(h_search, some)
             mass = sim.mass[src]
             sel = np.arange(near.n_pairs)
         slot = np.full(n, -1, np.int64)
@@ -113,7 +122,7 @@ def consistent_h(sim, rows=None, dt=None):
         sel = sel[hit[near.i[sel]] | hit[near.j[sel]]]
         rho_star, omega = smoothed_density_rows(
             len(sel), sel, near.i, near.j, near.pos, near.wrap, near.half, own, slot, idx,
-            mass, h[idx], rule.c_smooth, d, sim._snorm, rule.kernel.q_max)
+            mass, h[idx], rule.c_smooth, d, sim._snorm, rule.kernel.q_max, rule.kernel.code)
         hh = h[idx]
         res = hh / smoothing_length(sim.mass[idx], rho_star, d, rule.eta) - 1.0
         tried = (idx, hh, res)

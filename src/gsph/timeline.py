@@ -16,8 +16,11 @@ sync point) the particles starting a step are *active*:
    gravity), no more than ``LEVEL_GAP`` levels (a factor 4 in step) coarser than any
    neighbour's (Saitoh & Makino 2009, ApJ 697, L99), and aligned (a step starts at a
    multiple of its length). An inactive particle more than ``LEVEL_GAP`` levels coarser
-   than a neighbour is woken: its step ends now and it starts a new one (this is how a
-   shock reaches cold gas that took a long step);
+   than a neighbour that starts a step is woken: its step ends now and it starts a new
+   one (this is how a shock reaches cold gas that took a long step). As in Saitoh &
+   Makino, only the pairs of particles starting a step are checked (those of the woken
+   ones searched in turn, until none is woken): two inactive particles that drift into
+   reach are checked when the finer one's step ends;
 3. hydro, in flux-exchange form (as in AREPO, Springel 2010, §7, and GIZMO, Hopkins
    2015, §2.7): every pair with an active member solves its Riemann problem and
    exchanges momentum and energy, applied to *both* particles, over the time from the
@@ -34,10 +37,13 @@ sync point) the particles starting a step are *active*:
    to the next sync point.
 
 Only the particles that start a step sum their density, gradients and signal speed
-afresh; the others' density is predicted from their last, rho exp(-div v dt) (as Gadget,
-Springel 2005, §5), their pressure follows their current u, and their gradients are
-kept. Gravity walks the tree for the active particles only (for all with the adaptive
-softening's dh/dx terms, which need every neighbour's dE_pot/dh).
+afresh, over the pairs of a neighbour search restricted to them
+(``find_pairs(..., rows=)``: the h iteration's, :func:`gsph.smoothing.consistent_h`); the
+others' density is predicted from their last, rho exp(-div v dt) (as Gadget, Springel
+2005, §5), their pressure follows their current u, and their gradients are kept. A sync
+point thus costs in proportion to the pairs of its free particles, plus O(N) array
+operations. Gravity walks the tree for the active particles only (for all with the
+adaptive softening's dh/dx terms, which need every neighbour's dE_pot/dh).
 
 All particles are synchronised at the block's end (their velocities fully kicked), where
 ``run()`` writes outputs and checkpoints: a block leaves no state behind but the
@@ -53,6 +59,7 @@ import numba
 import numpy as np
 
 from .hydro.godunov import time_centred_update
+from .neighbours import PairList
 
 __all__ = ["GlobalSteps", "IndividualSteps", "MAX_LEVEL", "LEVEL_GAP"]
 
@@ -75,7 +82,11 @@ def limit_levels(pi, pj, real_of, level, free, floor):
     """Raise ``level`` until no pair's levels differ by more than LEVEL_GAP; a particle
     raised that does not start a step now gets woken (``free`` set). Each raised level is
     at least ``floor``, the coarsest aligned one. Pairs hold rows (``real_of``: their
-    particles). Returns the number of passes."""
+    particles). Returns the number of passes.
+
+    :meth:`IndividualSteps._limit` runs it over the pairs of the particles whose level
+    changes (the free ones), as Saitoh & Makino (2009) check the neighbours of the active
+    particles."""
     passes = 0
     changed = True
     while changed:
@@ -298,10 +309,13 @@ class IndividualSteps(_Steps):
         free = ending.copy()
         level = np.where(free, np.maximum(want, floor), self.level)
         vel_tau = sim.vel
-        real_of = None if f is None else self._real_of(f)
+        if f is not None:
+            real_of = self._real_of(f)
+            pairs = f.pairs
+            queried = np.ones(n, bool) if pairs.rows is None else pairs.rows[:n].copy()
         for attempt in range(self.MAX_REFINES + 1):
             if f is not None:
-                limit_levels(f.pairs.i, f.pairs.j, real_of, level, free, floor)
+                pairs = self._limit(f, pairs, queried, real_of, level, free, floor)
             self._check_levels(level, limits)
             woken = free & ~ending
             end = np.where(free, tau + (TICKS >> level), self.end)
@@ -319,7 +333,7 @@ class IndividualSteps(_Steps):
                 vel[free] += (0.5 * self.tick * (end - tau)[free])[:, None] * g[free]
             if f is None:
                 break
-            dv, work, shift = self._exchange(f, real_of, free, end, tau, vel)
+            dv, work, shift = self._exchange(f, pairs, real_of, free, end, tau, vel)
             vs = vel + 0.5 * dv
             u = sim.u - work - np.einsum("ij,ij->i", vs, dv)
             bad = u <= 0.0
@@ -435,10 +449,34 @@ class IndividualSteps(_Steps):
         """The particle of every row of the prepared fields (ghosts: their parents)."""
         return np.concatenate([np.arange(f.n_real), f.parent]).astype(np.int64)
 
-    def _exchange(self, f, real_of, free, end, tau, vel):
+    def _limit(self, f, pairs, queried, real_of, level, free, floor):
+        """:func:`limit_levels` over the pairs of the free particles (step 2): ``pairs``
+        (of the prepared fields ``f``) hold those of ``queried`` (updated); the pairs of
+        particles it frees are searched (``find_pairs(..., rows=)``, the points and reach
+        of ``f``) and it runs again, until it frees none. Returns the pairs of all the free
+        particles (those searched later after the others)."""
+        sim = self.sim
+        while True:
+            limit_levels(pairs.i, pairs.j, real_of, level, free, floor)
+            new = free & ~queried
+            if not new.any():
+                return pairs
+            m = len(f.pos) - len(pairs.image_of)  # particles and wall ghosts
+            more = sim._find_pairs(f.pos[:m], sim._reach_factor * f.h[:m], f.n_real, new,
+                                   f.parent[:m - f.n_real])
+            old = queried[real_of]
+            keep = ~(old[more.i] | old[more.j])  # not yet in ``pairs``
+            queried |= new
+            rows = queried[real_of]
+            pairs = PairList(np.concatenate([pairs.i, more.i[keep]]),
+                             np.concatenate([pairs.j, more.j[keep]]), pairs.pos, pairs.wrap,
+                             pairs.half, pairs.owner, None, None, pairs.image_of,
+                             pairs.shift, None if rows.all() else rows)
+
+    def _exchange(self, f, pairs, real_of, free, end, tau, vel):
         """Velocity impulses, specific energy losses and position offsets of every
-        particle from the pairs with a member in ``free`` (step 3; ``real_of``: the
-        particle of each row of ``f``)."""
+        particle from the pairs (of ``pairs``) with a member in ``free`` (step 3;
+        ``real_of``: the particle of each row of ``f``)."""
         sim = self.sim
         schedule = np.empty((5, len(f.pos)))
         schedule[0] = free[real_of]
@@ -447,5 +485,5 @@ class IndividualSteps(_Steps):
         schedule[3, 0] = tau
         schedule[4, 0] = self.tick
         vel_drift = f.vel if sim.gravity is None else vel
-        return sim.hydro.impulses(f.pairs.touching(free, real_of), f, schedule,
+        return sim.hydro.impulses(pairs.touching(free, real_of), f, schedule,
                                   len(sim.pos), vel_drift)

@@ -16,10 +16,11 @@ import numpy as np
 
 from .compare import l1_errors
 from .hydro import Godunov, StandardSPH
-from .kernels import Gaussian
+from .kernels import Gaussian, WendlandC4, WendlandC6
 
 __all__ = ["PROBLEMS", "PROBLEMS_3D", "DEFAULT_PROBLEMS", "SCHEMES", "SCHEMES_3D",
-           "DEFAULT_SCHEMES", "study", "merge_saved", "plot", "fitted_order", "time_to_reach",
+           "DEFAULT_SCHEMES", "study", "merge_saved", "plot", "fitted_order", "resolution_dim",
+           "time_to_reach",
            "sod_error", "tube_error", "wave_error", "sedov_error", "noh_error"]
 
 
@@ -88,7 +89,9 @@ def _front_error(ds, dim, r_shock, level):
 
 
 #: Problems: scene function, its fixed arguments, the resolution ladder (its ``n``), the
-#: end time, the error measure (a name in this module), and a kernel truncation override.
+#: end time, the error measure (a name in this module), and a kernel truncation override;
+#: further ``measures`` (keys of the measure's dict, stored as ``error_<m>``) and the
+#: ``resolution_dim`` of a slab (see :func:`resolution_dim`).
 #: The simple wave uses q_max = 4: with q_max = 3 the cut-off jump leaves an error floor
 #: of ~0.6% of the amplitude (see tests/test_convergence.py) that would hide the order.
 PROBLEMS = {
@@ -110,7 +113,8 @@ PROBLEMS = {
                    label=r"Noh 3D octant, L1($\rho$)/$\rho_{post}$, r < 3 R",
                    measures=("shock_radius",)),
     "sod_3d": dict(problem="sod", kwargs={"dim": 3}, sizes=(16, 24, 32), t_end=0.2,
-                   error="sod_error", label=r"Sod 3D slab, L1($\rho$), |x| < 0.4"),
+                   error="sod_error", label=r"Sod 3D slab, L1($\rho$), |x| < 0.4",
+                   resolution_dim=1),
 
     "simple_wave_3d": dict(problem="simple_wave", kwargs={"dim": 3}, sizes=(12, 16, 24),
                            t_end=0.5, error="wave_error",
@@ -139,16 +143,20 @@ SCHEMES = {
     "gsph2_cubic_smooth": Godunov(kernel=Gaussian(cut="smooth")),
     "gsph2_cubic_smooth_q2.5": Godunov(kernel=Gaussian(q_max=2.5, cut="smooth")),
     "gsph2_cubic_smooth_eta0.8": Godunov(eta=0.8, kernel=Gaussian(cut="smooth")),
+    "gsph2_cubic_wendland4": Godunov(kernel=WendlandC4()),
+    "gsph2_cubic_wendland6": Godunov(kernel=WendlandC6()),
 }
 
 #: The schemes of the 3D study: the default (``gsph2_cubic``), shorter kernel reach (the
 #: truncation q_max) and fewer neighbours (eta), with the sharp or the smooth cut-off
-#: (``Gaussian(cut="smooth")``), the HLLC solver and first order; the
-#: neighbour count within the reach q_max sqrt2 eta (m/rho)^(1/3) is (4 pi/3) (sqrt2 q_max
-#: eta)^3: 320 for the default, 185 (q_max 2.5), 95 (q_max 2), 164 (eta 0.8), 95 (both).
+#: (``Gaussian(cut="smooth")``), the HLLC solver, first order and the Wendland C4 and C6
+#: kernels; the neighbour count within the reach q_max sqrt2 eta (m/rho)^(1/3) is (4 pi/3)
+#: (sqrt2 q_max eta)^3: 320 for the default, 185 (q_max 2.5), 95 (q_max 2), 164 (eta 0.8),
+#: 95 (both); within the Wendland support q_max eta (m/rho)^(1/3): 128 (C4), 174 (C6).
 SCHEMES_3D = ("gsph2_cubic", "gsph2_cubic_q2.5", "gsph2_cubic_q2", "gsph2_cubic_eta0.8",
               "gsph2_cubic_eta0.8_q2.5", "gsph2_cubic_hllc", "gsph1", "gsph2_cubic_smooth",
-              "gsph2_cubic_smooth_q2.5", "gsph2_cubic_smooth_eta0.8")
+              "gsph2_cubic_smooth_q2.5", "gsph2_cubic_smooth_eta0.8", "gsph2_cubic_wendland4",
+              "gsph2_cubic_wendland6")
 #: The schemes of the default study: all but the kernel variants of the 3D study.
 DEFAULT_SCHEMES = ("sph", "sph_balsara", "gsph1", "gsph2_none", "gsph2_linear", "gsph2_cubic",
                    "gsph2_cubic_hllc", "gsph2_cubic_two_shock")
@@ -267,22 +275,28 @@ def study(problems=None, schemes=None, sizes=None, threads=(1,), repeats=3, exec
     return ds
 
 
-def merge_saved(ds, path, by, rerun):
+def merge_saved(ds, path, by=("problem", "scheme")):
     """``ds`` (a partial rerun of :func:`study`) with the runs saved in the NetCDF file
-    ``path`` whose coordinate ``by`` ("problem" or "scheme") is not among ``rerun``: a
-    rerun of some problems or schemes replaces their rows and keeps the others (a measure
-    that only one of them has is NaN in the other's rows). Without ``rerun`` or a saved
-    file, ``ds`` itself."""
+    ``path`` that it did not rerun: a saved run is replaced where its coordinates ``by``
+    (names of coordinates, e.g. ("problem",)) equal those of a run of ``ds``, and kept
+    otherwise (a measure that only one of them has is NaN in the other's rows). Without a
+    saved file, ``ds`` itself."""
     import xarray as xr
 
     path = Path(path)
-    if not rerun or not path.exists():
+    if not path.exists():
         return ds
     with xr.open_dataset(path) as old:
         old = old.load()
-    keep = old.where(~old[by].isin(list(rerun)), drop=True)
+    by = (by,) if isinstance(by, str) else tuple(by)
+    rerun = set(zip(*(ds[c].values.tolist() for c in by)))
+    hit = np.array([key in rerun for key in zip(*(old[c].values.tolist() for c in by))],
+                   bool)
+    keep = old.isel(run=np.flatnonzero(~hit))
     if not keep.sizes["run"]:
         return ds
+    for var in keep.variables.values():  # the file's string widths would cut longer names
+        var.encoding = {}
     for a, b in ((keep, ds), (ds, keep)):  # a measure one of them lacks: NaN there
         for name in set(b.data_vars) - set(a.data_vars):
             a[name] = ("run", np.full(a.sizes["run"], np.nan))
@@ -295,6 +309,13 @@ def _curve(ds, problem, scheme, threads, measure="error"):
     order = np.argsort(sel["n"].values)
     return (sel["n"].values[order], sel["n_particles"].values[order],
             sel["wall_time"].values[order], sel[measure].values[order])
+
+
+def resolution_dim(problem):
+    """The d of a problem's resolution N^(1/d): its dimension, but 1 for a slab whose
+    cross-section keeps its particle count (``resolution_dim`` in :data:`PROBLEMS`)."""
+    spec = PROBLEMS[problem]
+    return spec.get("resolution_dim", spec["kwargs"].get("dim", 1))
 
 
 def fitted_order(n_particles, error, dim=1):
@@ -344,15 +365,18 @@ def plot(ds, problem, path, threads=1, target=None, extra=None, measure=None):
     from .plotting import _finish, _pyplot
 
     plt = _pyplot(path)
-    dim = PROBLEMS[problem]["kwargs"].get("dim", 1)
+    dim = resolution_dim(problem)
     fig, (ax_t, ax_n) = plt.subplots(1, 2, figsize=(12, 4.6))
-    for k, scheme in enumerate(s for s in SCHEMES if s in set(ds.scheme.values.tolist())):
+    shown = [s for s in SCHEMES if s in set(ds.scheme.values.tolist())]
+    colours = plt.get_cmap("tab10" if len(shown) <= 10 else "tab20")
+    for k, scheme in enumerate(shown):
         _, npart, wall, err = _curve(ds, problem, scheme, threads,
                                      "error" if measure is None else f"error_{measure}")
         err = np.abs(err)
         if len(err) == 0:
             continue
-        style = dict(color=f"C{k}", marker="o", ms=4, ls="--" if scheme.startswith("sph") else "-")
+        style = dict(color=colours(k % colours.N), marker="o", ms=4,
+                     ls="--" if scheme.startswith("sph") else "-")
         ax_t.loglog(wall, err, label=scheme, **style)
         ax_n.loglog(npart, err, label=f"{scheme} (order {fitted_order(npart, err, dim):.2f})",
                     **style)

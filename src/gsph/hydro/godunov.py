@@ -17,6 +17,30 @@ parallel over a chunk of pairs, and its terms are added to both particles in pai
 
 V2_ij(h) is the 1D-projected kernel-weighted mean of 1/rho^2 (I02 eqs. 51-64): constant
 ("none"), linear or cubic Hermite interpolation of V = 1/rho along the pair axis.
+
+Compact kernels (:class:`gsph.kernels.WendlandC4`, :class:`~gsph.kernels.WendlandC6`).
+The product of two of them is no kernel of the family, so the sqrt2 h convolution does
+not apply and the pair force uses the kernel itself (Cha & Whitworth 2003, MNRAS 340,
+73; Murante et al. 2011, MNRAS 417, 136),
+
+    G_ij = V2_ij(h_i) grad_i W(x_i - x_j, h_i) + V2_ij(h_j) grad_i W(x_i - x_j, h_j).
+
+V2_ij(h) is, as I02's, the mean of V(s)^2 under the product kernel W(x - x_i, h) W(x -
+x_j, h) projected on the pair axis, w(s) = int W(x - x_i, h) W(x - x_j, h) d^(d-1)x_perp
+(for the Gaussian the Gaussian of width h/sqrt2 about the midpoint). For any radial
+kernel w is even in s, so with V = a s^3 + b s^2 + c s + d
+
+    <V^2> = a^2 <s^6> + (2ac + b^2) <s^4> + (2bd + c^2) <s^2> + d^2,
+    <s V^2> = 2ab <s^6> + 2(ad + bc) <s^4> + 2cd <s^2>
+
+(:func:`_v2_mean`; s* = <s V^2> / <V^2> at h_m^2 = (h_i^2 + h_j^2)/2, as before), with the
+Gaussian's moments h^2/4, 3h^4/16, 15h^6/64 or, for a compact kernel of support H, <s^n> =
+H^n mu_n(q) at q = r_ij / H (zero for q >= 2, where the supports do not overlap). mu_n is
+computed by quadrature over the lens of the two supports
+(:meth:`gsph.kernels.WendlandC4.pair_moments`, converged to 1e-13), tabulated once per
+kernel and dimension at 257 q in units of the lens half-length, mu_n / (1 - q/2)^n, and
+interpolated (:func:`_table_moments`, 4-point Lagrange, 6e-9 of the moments). The pair
+terms stay antisymmetric: momentum and energy are conserved to round-off.
 """
 import math
 import numbers
@@ -26,6 +50,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import PAIR_CHUNK, hot_loop
+from ..kernels import GAUSSIAN_SMOOTH, WENDLAND_C4, Gaussian, wendland_shape
 from ..neighbours import pair_vector
 from .riemann import solve, solver_code
 from .scheme import Scheme, check_choice, check_number
@@ -35,6 +60,7 @@ __all__ = ["Godunov"]
 INTERPOLATIONS = {"none": 0, "linear": 1, "cubic": 2}
 LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
 PREDICTORS = {"characteristic": 0, "hancock": 1}
+_NO_TABLE = np.zeros((0, 3))
 
 #: The limiters' sign tests treat a projected slope as zero where it lies below SLOPE_NOISE
 #: times its pair's scale: (abs(q_i) + abs(q_j)) / r plus the two particles' gradient norms
@@ -95,16 +121,43 @@ def _mc_slope(slope, dq, rr):
 
 
 @numba.njit(cache=True, inline="always")
-def _v2_moments(a, b, c, d, h2):
-    """<V^2> and <s V^2> over the weight W_1D(s, h/sqrt2) for V = a s^3 + b s^2 + c s + d.
-
-    Moments <s^2> = h^2/4, <s^4> = 3h^4/16, <s^6> = 15h^6/64 (I02 eqs. 52, 63-64).
-    """
+def _gaussian_moments(h2):
+    """<s^2>, <s^4>, <s^6> of the Gaussian pair weight W_1D(s, h/sqrt2): h^2/4, 3h^4/16,
+    15h^6/64 (I02 eqs. 52, 63-64)."""
     h4 = h2 * h2
-    h6 = h4 * h2
-    v2 = (15.0 / 64.0 * h6 * a * a + 3.0 / 16.0 * h4 * (2.0 * a * c + b * b)
-          + 0.25 * h2 * (2.0 * b * d + c * c) + d * d)
-    sv2 = 15.0 / 32.0 * h6 * a * b + 3.0 / 8.0 * h4 * (a * d + b * c) + 0.5 * h2 * c * d
+    return 0.25 * h2, 3.0 / 16.0 * h4, 15.0 / 64.0 * (h4 * h2)
+
+
+@numba.njit(cache=True, inline="always")
+def _table_moments(table, q, hh2):
+    """<s^2>, <s^4>, <s^6> of a compact kernel's pair weight at q = r/H (``hh2`` = H^2),
+    interpolated (4-point Lagrange) in its :meth:`gsph.kernels.WendlandC4.pair_moment_table`
+    (uniform in q on [0, 2], in units of the lens half-length (1 - q/2) H); zero for q >= 2,
+    where the two supports do not overlap."""
+    n = table.shape[0] - 1
+    x = 0.5 * n * q
+    if x >= n:
+        return 0.0, 0.0, 0.0
+    lens = (1.0 - 0.5 * q) * (1.0 - 0.5 * q) * hh2
+    k = min(max(int(x), 1), n - 2)
+    t = x - k
+    w0 = -t * (t - 1.0) * (t - 2.0) / 6.0
+    w1 = 0.5 * (t + 1.0) * (t - 1.0) * (t - 2.0)
+    w2 = -0.5 * (t + 1.0) * t * (t - 2.0)
+    w3 = (t + 1.0) * t * (t - 1.0) / 6.0
+    m2 = w0 * table[k - 1, 0] + w1 * table[k, 0] + w2 * table[k + 1, 0] + w3 * table[k + 2, 0]
+    m4 = w0 * table[k - 1, 1] + w1 * table[k, 1] + w2 * table[k + 1, 1] + w3 * table[k + 2, 1]
+    m6 = w0 * table[k - 1, 2] + w1 * table[k, 2] + w2 * table[k + 1, 2] + w3 * table[k + 2, 2]
+    return m2 * lens, m4 * (lens * lens), m6 * (lens * lens * lens)
+
+
+@numba.njit(cache=True, inline="always")
+def _v2_mean(a, b, c, d, moments):
+    """<V^2> and <s V^2> for V = a s^3 + b s^2 + c s + d over a pair weight even in s
+    with the ``moments`` <s^2>, <s^4>, <s^6> (I02 eqs. 51-64)."""
+    m2, m4, m6 = moments
+    v2 = m6 * a * a + m4 * (2.0 * a * c + b * b) + m2 * (2.0 * b * d + c * c) + d * d
+    sv2 = 2.0 * m6 * a * b + 2.0 * m4 * (a * d + b * c) + 2.0 * m2 * c * d
     return v2, sv2
 
 
@@ -154,7 +207,7 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
 @hot_loop
 def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                smooth, vel_drift, n_rows, mass, acc, work, schedule, shift):
+                kind, vel_drift, n_rows, mass, acc, work, schedule, shift, table=None):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
     wrap, half, owner``: the positions, images and term owners of their
@@ -169,6 +222,12 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     dv_i, so forces central about those positions conserve it to round-off (in 1D the
     direction is that of x_i - x_j).
     A pair beyond both force kernels' reach (possible with c_smooth > sqrt2) is skipped.
+
+    ``kind``: the kernel's code (:attr:`gsph.kernels.Gaussian.code`; False and True select
+    the sharp and smooth Gaussian); ``norm``, ``q_max``: its normalisation and support in
+    units of h; ``table``: a compact kernel's
+    :meth:`~gsph.kernels.WendlandC4.pair_moment_table` in ``dim`` dimensions (omitted for
+    the Gaussian).
 
     Individual time steps (:mod:`gsph.timeline`): ``schedule`` (5, rows) holds, per row
     (ghosts and images included), whether it starts a step now, the end tick of the step
@@ -199,10 +258,18 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             if individual:
                 shift[a, x] = 0.0
         work[a] = 0.0
-    e_cut = math.exp(-q2) if smooth else 0.0  # the smooth cut-off's gradient bracket
+    e_cut = math.exp(-q2) if kind == GAUSSIAN_SMOOTH else 0.0  # the smooth cut's bracket
+    compact = kind >= WENDLAND_C4
+    if table is None:
+        tab = np.zeros((0, 3))
+    else:
+        tab = table
     kfac = np.empty(h.shape[0])  # norm (2 h^2)^(-d/2): W(sqrt2 h) = kfac exp(-r^2 / 2h^2)
     for a in prange(h.shape[0]):
-        kfac[a] = norm * (2.0 * (h[a] * h[a])) ** (-0.5 * dim)
+        if compact:  # norm H^-d
+            kfac[a] = norm * (q_max * h[a]) ** (-dim)
+        else:
+            kfac[a] = norm * (2.0 * (h[a] * h[a])) ** (-0.5 * dim)
     npair = pi.shape[0]
     g_out = np.empty((min(PAIR_CHUNK, npair), 3))
     w_out = np.empty(min(PAIR_CHUNK, npair))
@@ -218,7 +285,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
                 g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
                     i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                     grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor,
-                    c_shock, q2, e_cut, vel_drift)
+                    c_shock, q2, e_cut, vel_drift, kind, dim, q_max, tab)
                 continue
             if schedule[0, i] == 0.0 and schedule[0, j] == 0.0:
                 g_out[q, 0] = g_out[q, 1] = g_out[q, 2] = w_out[q] = 0.0
@@ -232,7 +299,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             gx, gy, gz, wq = _pair_flux(
                 i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v,
                 span, 0.5 * span, gamma, order, interp, solver, limiter, predictor, c_shock,
-                q2, e_cut, vel_drift)
+                q2, e_cut, vel_drift, kind, dim, q_max, tab)
             g_out[q, 0] = weight * gx
             g_out[q, 1] = weight * gy
             g_out[q, 2] = weight * gz
@@ -248,21 +315,30 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
 @numba.njit(cache=True, inline="always")
 def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v, dt,
                hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2, e_cut,
-               vel_drift):
+               vel_drift, kind, dim, q_max, table):
     """P* G_ij (3 components) and P* v* e.G_ij of pair (i, j): the body of
     :func:`pair_fluxes` (``kfac``: the kernel factor norm (2 h^2)^(-d/2) of each
-    particle; ``e_cut``: exp(-q_max^2) for the smooth cut-off's gradient, else 0)."""
-    # --- pair vector G_ij = -gi (x_i - x_j) (kernel of width sqrt2 h: grad_i W = -dx/h^2 W)
+    particle, norm H^-d for a compact kernel; ``e_cut``: exp(-q_max^2) for the smooth
+    cut-off's gradient, else 0)."""
+    # --- pair vector G_ij = -gi (x_i - x_j): the Gaussian of width sqrt2 h (grad_i W =
+    # -dx/h^2 W), or a compact kernel itself, gi = -(1/r) dW(r, h_i)/dr
     d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
     r2 = rr * rr
     hi2 = h[i] * h[i]
     hj2 = h[j] * h[j]
+    compact = kind >= WENDLAND_C4
+    hh_i = q_max * h[i]  # a compact kernel's support radii
+    hh_j = q_max * h[j]
     gi = 0.0
-    if r2 < q2 * 2.0 * hi2:
-        gi = kfac[i] * (math.exp(-0.5 * r2 / hi2) - e_cut) / hi2
     gj = 0.0
-    if r2 < q2 * 2.0 * hj2:
-        gj = kfac[j] * (math.exp(-0.5 * r2 / hj2) - e_cut) / hj2
+    if compact:
+        gi = kfac[i] * wendland_shape(rr / hh_i, kind, dim)[1] / (hh_i * hh_i)
+        gj = kfac[j] * wendland_shape(rr / hh_j, kind, dim)[1] / (hh_j * hh_j)
+    else:
+        if r2 < q2 * 2.0 * hi2:
+            gi = kfac[i] * (math.exp(-0.5 * r2 / hi2) - e_cut) / hi2
+        if r2 < q2 * 2.0 * hj2:
+            gj = kfac[j] * (math.exp(-0.5 * r2 / hj2) - e_cut) / hj2
     if gi == 0.0 and gj == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     ex = d0 / rr
@@ -277,6 +353,15 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
         v2j = v2i
         sstar = 0.0
     else:
+        if compact:  # the moments at q = r/H of each h (and of h_m, for s*)
+            hhm2 = q_max * q_max * hm2
+            mi = _table_moments(table, rr / hh_i, hh_i * hh_i)
+            mj = _table_moments(table, rr / hh_j, hh_j * hh_j)
+            mm = _table_moments(table, rr / math.sqrt(hhm2), hhm2)
+        else:
+            mi = _gaussian_moments(hi2)
+            mj = _gaussian_moments(hj2)
+            mm = _gaussian_moments(hm2)
         ca = 0.0
         cb = 0.0
         cc = (vi - vj) / rr
@@ -291,11 +376,11 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                 cb = (dvi - dvj) / (2.0 * rr)
                 cc = 1.5 * (vi - vj) / rr - 0.25 * (dvi + dvj)
                 cd = 0.5 * (vi + vj) - 0.125 * (dvi - dvj) * rr
-        v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
-        v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
+        v2i, _ = _v2_mean(ca, cb, cc, cd, mi)
+        v2j, _ = _v2_mean(ca, cb, cc, cd, mj)
         if ca != 0.0:
-            # The Gaussian weight samples the cubic well beyond the pair segment (its
-            # width h/2 exceeds r/2 for close pairs), where an S-shaped cubic (end
+            # The pair weight samples the cubic well beyond the pair segment (the
+            # Gaussian's width h/2 exceeds r/2 for close pairs), where an S-shaped cubic (end
             # slopes far below the secant) grows as s^3. A weighted mean of V^2 must
             # lie between the end values squared: where it does not, use linear.
             lo2 = min(vi, vj) ** 2
@@ -305,9 +390,9 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                 cb = 0.0
                 cc = (vi - vj) / rr
                 cd = 0.5 * (vi + vj)
-                v2i, _ = _v2_moments(ca, cb, cc, cd, hi2)
-                v2j, _ = _v2_moments(ca, cb, cc, cd, hj2)
-        v2m, sv2m = _v2_moments(ca, cb, cc, cd, hm2)
+                v2i, _ = _v2_mean(ca, cb, cc, cd, mi)
+                v2j, _ = _v2_mean(ca, cb, cc, cd, mj)
+        v2m, sv2m = _v2_mean(ca, cb, cc, cd, mm)
         sstar = sv2m / v2m
         half = 0.5 * rr
         if sstar > half:
@@ -462,12 +547,17 @@ class Godunov(Scheme):
         Shock-detector constant of the monotonicity constraint (default 3, as in I02).
     eta : float
         h_i = eta (m_i / rho*_i)^(1/d) (I02 §4); default 1.
-    c_smooth : float
-        rho*_i is summed with kernel width c_smooth h_i (I02: 1-2); default sqrt2, at most 2.
-        Above sqrt2 the neighbour reach grows to q_max c_smooth h (the force kernel's is
-        q_max sqrt2 h) and so does the cost.
-    kernel : gsph.kernels.Gaussian
-        The Gaussian kernel and its truncation radius.
+    c_smooth : float or None
+        rho*_i is summed with kernel width c_smooth h_i (I02: 1-2), at most 2; None
+        (default): the kernel's ``c_smooth``, sqrt2 for the Gaussian, 1 for a compact
+        kernel (rho* is then rho). The neighbour reach is q_max max(w, c_smooth) h, w the
+        force kernel's width (sqrt2 for the Gaussian, 1 for a compact kernel), and the
+        cost grows with it.
+    kernel : gsph.kernels.Gaussian, gsph.kernels.WendlandC4 or gsph.kernels.WendlandC6
+        The kernel (default ``Gaussian()``). With the Gaussian the pair force is the
+        product kernel of I02 (width sqrt2 h); with a compact kernel it is the kernel
+        itself, G_ij = V2_ij(h_i) grad_i W(r, h_i) + V2_ij(h_j) grad_i W(r, h_j) (module
+        docstring).
     smoothing : {"consistent", "lagged"}
         "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
         step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
@@ -482,7 +572,7 @@ class Godunov(Scheme):
     name = "godunov"
 
     def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
-                 c_shock=3.0, eta=1.0, c_smooth=math.sqrt(2.0), kernel=None,
+                 c_shock=3.0, eta=1.0, c_smooth=None, kernel=None,
                  predictor="characteristic", smoothing="consistent"):
         if isinstance(order, bool) or not isinstance(order, numbers.Integral) \
                 or order not in (1, 2):
@@ -525,9 +615,16 @@ class Godunov(Scheme):
                     state.grad_p, state.grad_v, dt, state.gamma, self.order,
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
-                    self.kernel.q_max, self.kernel.smooth, vel_drift, n_rows, state.mass, acc,
-                    work, np.empty((5, 0)), acc)
+                    self.kernel.q_max, self.kernel.code, vel_drift, n_rows, state.mass, acc,
+                    work, np.empty((5, 0)), acc, self._moment_table(state.dim))
         return acc, work
+
+    def _moment_table(self, dim):
+        """The pair-weight moments a compact kernel's V2_ij interpolates (an empty table
+        for the Gaussian's closed form)."""
+        if isinstance(self.kernel, Gaussian):
+            return _NO_TABLE
+        return self.kernel.pair_moment_table(dim)
 
     def impulses(self, pairs, state, schedule, n_rows, vel_drift):
         """Streamed pair pass of individual time steps (:mod:`gsph.timeline`): velocity
@@ -542,8 +639,8 @@ class Godunov(Scheme):
                     state.grad_p, state.grad_v, 0.0, state.gamma, self.order,
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
-                    self.kernel.q_max, self.kernel.smooth, vel_drift, n_rows, state.mass, dv,
-                    work, schedule, shift)
+                    self.kernel.q_max, self.kernel.code, vel_drift, n_rows, state.mass, dv,
+                    work, schedule, shift, self._moment_table(state.dim))
         return dv, work, shift
 
     def __repr__(self):

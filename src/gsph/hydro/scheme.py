@@ -4,7 +4,7 @@ import inspect
 import math
 import numbers
 
-from ..kernels import Gaussian
+from ..kernels import KERNELS, Gaussian
 
 __all__ = ["Scheme", "C_SMOOTH_MAX", "SMOOTHING"]
 
@@ -50,21 +50,21 @@ class Scheme:
 
     def _set_common(self, cfl, eta, c_smooth, kernel, smoothing="consistent"):
         """cfl in (0, 1]; h = eta (m/rho*)^(1/d), rho* summed with width c_smooth h
-        (c_smooth in (0, 2], I02's range; the neighbour reach is q_max max(sqrt2, c_smooth) h,
-        :attr:`reach_factor`), solved each step by the rule ``smoothing`` (one of
-        :data:`SMOOTHING`); the Gaussian kernel (the density and gradient loops are written
-        for it)."""
+        (c_smooth in (0, 2], I02's range; None: the kernel's default, sqrt2 for the
+        Gaussian, 1 for a compact kernel; the neighbour reach is :attr:`reach_factor` h),
+        solved each step by the rule ``smoothing`` (one of :data:`SMOOTHING`); the kernel,
+        an instance of one of :data:`gsph.kernels.KERNELS` (default ``Gaussian()``)."""
         self.cfl = check_number("cfl", cfl, 0.0, 1.0)
         self.eta = check_number("eta", eta, 0.0, math.inf)
-        self.c_smooth = check_number("c_smooth", c_smooth, 0.0, C_SMOOTH_MAX)
         self.smoothing = smoothing
         kernel = Gaussian() if kernel is None else kernel
-        if not isinstance(kernel, Gaussian):
-            raise TypeError(f"{type(self).__name__} needs the Gaussian kernel "
-                            "(gsph.kernels.Gaussian): Godunov SPH's pair force rests on the "
-                            "Gaussian product identity, and the density and gradient loops "
-                            "both schemes share are written for it")
+        if type(kernel) not in KERNELS.values():
+            raise TypeError(f"kernel must be an instance of one of gsph.kernels."
+                            f"{', '.join(cls.__name__ for cls in KERNELS.values())}, got "
+                            f"{kernel!r} ({type(kernel).__name__})")
         self.kernel = kernel
+        self.c_smooth = check_number("c_smooth", kernel.c_smooth if c_smooth is None
+                                     else c_smooth, 0.0, C_SMOOTH_MAX)
 
     @property
     def smoothing(self):
@@ -77,19 +77,20 @@ class Scheme:
 
     def _kernel_config(self):
         """The part of ``config()`` every scheme shares: the kernel's name and q_max, and
-        ``cut`` if smooth (so that the configs of sharp kernels stay as they were), and the
-        ``smoothing`` rule."""
+        ``cut`` if a smooth Gaussian (so that the configs of sharp kernels stay as they
+        were), and the ``smoothing`` rule."""
         out = dict(kernel=self.kernel.name, q_max=self.kernel.q_max)
-        if self.kernel.smooth:
+        if isinstance(self.kernel, Gaussian) and self.kernel.smooth:
             out["cut"] = self.kernel.cut
         out["smoothing"] = self.smoothing
         return out
 
     @property
     def reach_factor(self):
-        """Neighbour reach in units of h: the cut-off q_max of the wider of the force kernel
-        (width sqrt2 h) and rho*'s kernel (width c_smooth h)."""
-        return self.kernel.q_max * max(math.sqrt(2.0), self.c_smooth)
+        """Neighbour reach in units of h: the support q_max of the wider of Godunov's pair
+        force kernel (width ``kernel.pair_width`` h: sqrt2 h for the Gaussian, h for a
+        compact kernel) and rho*'s kernel (width c_smooth h)."""
+        return self.kernel.q_max * max(self.kernel.pair_width, self.c_smooth)
 
     @classmethod
     def from_config(cls, cfg):
@@ -107,9 +108,19 @@ class Scheme:
             raise ValueError(f"bad {cls.name!r} scheme config ({'; '.join(wrong)}): it holds "
                              f"the keys {valid}; give gsph.hydro.{cls.__name__}(...).config() "
                              "or the scheme itself")
-        if cfg["kernel"] != Gaussian.name:
-            raise ValueError(f"kernel must be {Gaussian.name!r}, got {cfg['kernel']!r}")
+        kernel_cls = KERNELS.get(cfg["kernel"])
+        if kernel_cls is None:
+            raise ValueError(f"kernel must be {' or '.join(map(repr, KERNELS))}, got "
+                             f"{cfg['kernel']!r}")
+        if kernel_cls is Gaussian:
+            kernel = Gaussian(q_max=cfg["q_max"], cut=cfg.get("cut", "sharp"))
+        elif cfg["q_max"] != kernel_cls.q_max or "cut" in cfg:
+            raise ValueError(f"a {cfg['kernel']!r} kernel has q_max {kernel_cls.q_max!r} and "
+                             f"no cut, got q_max {cfg['q_max']!r}"
+                             + (f", cut {cfg['cut']!r}" if "cut" in cfg else ""))
+        else:
+            kernel = kernel_cls()
         opts = {k: cfg[k] for k in valid if k not in ("scheme", "kernel", "q_max", "cut")}
-        scheme = cls(kernel=Gaussian(q_max=cfg["q_max"], cut=cfg.get("cut", "sharp")), **opts)
+        scheme = cls(kernel=kernel, **opts)
         scheme.smoothing = cfg.get("smoothing", "lagged")
         return scheme

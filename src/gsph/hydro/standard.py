@@ -26,6 +26,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import PAIR_CHUNK, hot_loop
+from ..kernels import GAUSSIAN_SMOOTH, WENDLAND_C4, wendland_gf
 from ..neighbours import pair_vector
 from .godunov import half_step_axis, scatter_pair_terms
 from .scheme import Scheme, check_choice, check_number
@@ -36,19 +37,24 @@ SWITCHES = (None, "balsara")
 
 
 @numba.njit(cache=True, inline="always")
-def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, q2, e_cut):
+def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, q2, e_cut,
+                       kind, dim, q_max):
     """(gw, Pi_ij) of pair (i, j): grad_i W_ij = -(x_i - x_j) gw (the kernel average of
-    Monaghan 1992 eq. 3.3; ``kfac`` = norm h^-d of each particle; ``e_cut`` = exp(-q_max^2)
-    for the smooth cut-off's gradient, else 0) and the viscosity of Monaghan (1997) eq. 4.7."""
+    Monaghan 1992 eq. 3.3; ``kfac`` = norm h^-d of each particle, norm H^-d for a compact
+    kernel ``kind`` with support H = q_max h; ``e_cut`` = exp(-q_max^2) for the smooth
+    cut-off's gradient, else 0) and the viscosity of Monaghan (1997) eq. 4.7."""
     r2 = rr * rr
-    # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
     gw = 0.0
-    hi2 = h[i] * h[i]
-    if r2 < q2 * hi2:
-        gw += kfac[i] * (math.exp(-r2 / hi2) - e_cut) / hi2
-    hj2 = h[j] * h[j]
-    if r2 < q2 * hj2:
-        gw += kfac[j] * (math.exp(-r2 / hj2) - e_cut) / hj2
+    if kind >= WENDLAND_C4:  # grad_i W(h) = -dx F(h): the pair average is -dx * gw
+        gw = 0.5 * (wendland_gf(r2, q_max * h[i], kfac[i], 1.0, kind, dim)
+                    + wendland_gf(r2, q_max * h[j], kfac[j], 1.0, kind, dim))
+    else:  # grad_i W(h) = -2 dx / h^2 W: the pair average is -dx * gw
+        hi2 = h[i] * h[i]
+        if r2 < q2 * hi2:
+            gw += kfac[i] * (math.exp(-r2 / hi2) - e_cut) / hi2
+        hj2 = h[j] * h[j]
+        if r2 < q2 * hj2:
+            gw += kfac[j] * (math.exp(-r2 / hj2) - e_cut) / hj2
     w_ij = ((vel[i, 0] - vel[j, 0]) * d0 + (vel[i, 1] - vel[j, 1]) * d1
             + (vel[i, 2] - vel[j, 2]) * d2) / rr
     visc = 0.0
@@ -60,7 +66,7 @@ def _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha, beta, 
 
 @hot_loop
 def sph_pair_terms(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, beta, dim, norm,
-                   q_max, smooth, vel_drift, hdt, vstar, n_rows, mass, acc, work):
+                   q_max, kind, vel_drift, hdt, vstar, n_rows, mass, acc, work):
     """One streamed pass over the pairs ``pi, pj`` of a :class:`gsph.neighbours.PairList`
     (``pos, wrap, half, owner``: its positions, images and term owners) for the first
     ``n_rows`` particles: with ``vstar`` empty, the force pass acc_i = -sum_j m_j (P_i/rho_i^2
@@ -73,15 +79,17 @@ def sph_pair_terms(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, bet
     ``rho, p, c, vel, h``: per-particle density, pressure, sound speed, velocity (N, 3)
     and smoothing length, real particles then ghosts, code units; ``alpha`` per particle
     (Balsara-limited, or the constant), ``beta`` of v_sig; ``dim``, ``norm``, ``q_max``,
-    ``smooth``: the kernel's dimension, normalisation, truncation and cut-off. Both act
+    ``kind``: the dimension, and the kernel's normalisation, support in units of h and
+    code (:attr:`gsph.kernels.Gaussian.code`; False/True: the sharp/smooth Gaussian). Both act
     along the pair axis at the half step (:func:`gsph.hydro.godunov.half_step_axis`,
     ``hdt`` = dt/2), which conserves the angular momentum."""
     q2 = q_max * q_max
-    e_cut = math.exp(-q2) if smooth else 0.0
+    e_cut = math.exp(-q2) if kind == GAUSSIAN_SMOOTH else 0.0
+    compact = kind >= WENDLAND_C4
     work_pass = vstar.shape[0] > 0
     kfac = np.empty(h.shape[0])
     for a in prange(h.shape[0]):
-        kfac[a] = norm * h[a] ** (-dim)
+        kfac[a] = norm * (q_max * h[a] if compact else h[a]) ** (-dim)
     for a in prange(n_rows):
         if work_pass:
             work[a] = 0.0
@@ -99,7 +107,7 @@ def sph_pair_terms(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, alpha, bet
             j = pj[k]
             d0, d1, d2, rr = pair_vector(pos, wrap, half, i, j)
             gw, visc = _pair_coefficients(i, j, d0, d1, d2, rr, rho, c, vel, h, kfac, alpha,
-                                          beta, q2, e_cut)
+                                          beta, q2, e_cut, kind, dim, q_max)
             ux, uy, uz = half_step_axis(d0, d1, d2, rr, vel_drift, i, j, hdt)
             q = k - c0
             if work_pass:
@@ -131,9 +139,9 @@ class StandardSPH(Scheme):
         Courant factor of dt = cfl min_i (m_i/rho_i)^(1/d) / v_sig,i (default 0.3).
     eta, c_smooth : float
         Smoothing length h_i = eta (m_i / rho*_i)^(1/d), rho* summed with width c_smooth h
-        (as in :class:`gsph.hydro.Godunov`).
-    kernel : gsph.kernels.Gaussian
-        The kernel W ~ exp(-r^2/h^2) truncated at q_max h.
+        (as in :class:`gsph.hydro.Godunov`; c_smooth None: the kernel's default).
+    kernel : gsph.kernels.Gaussian, gsph.kernels.WendlandC4 or gsph.kernels.WendlandC6
+        The kernel (default ``Gaussian()``, W ~ exp(-r^2/h^2) truncated at q_max h).
     smoothing : {"consistent", "lagged"}
         "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
         step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
@@ -152,7 +160,7 @@ class StandardSPH(Scheme):
     name = "sph"
 
     def __init__(self, alpha=1.0, beta=2.0, switch=None, cfl=0.3, eta=1.0,
-                 c_smooth=math.sqrt(2.0), kernel=None, smoothing="consistent"):
+                 c_smooth=None, kernel=None, smoothing="consistent"):
         self.alpha = check_number("alpha", alpha, 0.0, math.inf, lo_open=False)
         self.beta = check_number("beta", beta, 0.0, math.inf, lo_open=False)
         self.switch = check_choice("viscosity switch", switch, SWITCHES)
@@ -189,7 +197,7 @@ class StandardSPH(Scheme):
         geometry = (pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                     pairs.owner)
         common = (state.rho, state.p, state.c, state.vel, state.h, alpha, self.beta,
-                  state.dim, state.norm, self.kernel.q_max, self.kernel.smooth)
+                  state.dim, state.norm, self.kernel.q_max, self.kernel.code)
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
         sph_pair_terms(*geometry, *common, vel_drift, 0.5 * dt, np.empty((0, 3)), n_rows,

@@ -118,9 +118,11 @@ def write(ds, path, overwrite=False):
             d.attrs.update({k: v for k, v in part["GaussianWidth"].attrs.items()
                             if k != "description"})
             d.attrs["kernel"] = "cubic"
+            d.attrs["gsph_kernel"] = str(ds.attrs.get("kernel", ""))
             d.attrs["description"] = ("compact-support radius H of the cubic spline with the "
                                       "second moment of gsph's Gaussian: H = sqrt(20/3) h; "
-                                      "the Gaussian width h is GaussianWidth")
+                                      "the Gaussian width h is GaussianWidth; the run's "
+                                      "kernel (gsph_kernel) has that second moment in 3D")
             create_dataset(part, "ParticleIDs", ds["particle_id"].values)
             prov = f.create_group("gsph")
             prov.attrs["attrs"] = json.dumps({k: (v.item() if hasattr(v, "item") else v)
