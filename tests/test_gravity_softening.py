@@ -122,7 +122,7 @@ pairs = find_pairs(pos, k.q_max * math.sqrt(2.0) * h, 3)
 omega = np.empty(n)
 rho, rho_star = density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap,
                              pairs.half, pairs.owner, n, mass, h, math.sqrt(2.0), 3, k.norm(3),
-                             k.smooth_norm(3), k.q_max, False, omega)
+                             k.smooth_norm(3), k.q_max, k.code, omega)
 corr = softening_accelerations(pairs, mass, h, rho_star, omega, dphi_dh, math.sqrt(2.0), 3,
                                k.smooth_norm(3), k.q_max)
 np.savez(sys.argv[1], corr=corr, omega=omega, rho_star=rho_star)

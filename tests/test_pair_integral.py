@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from gsph.hydro.godunov import INTERPOLATIONS, pair_fluxes
+from gsph.hydro.godunov import INTERPOLATIONS, Godunov, pair_fluxes
 from gsph.hydro.riemann import EXACT
 from gsph.kernels import Gaussian
 
@@ -51,8 +51,8 @@ def pair_force(interp, rho, grad_rho, h, dx, p=1.0, dim=3):
                 np.full(3, np.inf), np.arange(2, dtype=np.int32), rho, p_arr, c, zero3.copy(),
                 np.asarray(h, float), np.asarray(grad_rho, float), zero3.copy(),
                 np.zeros((2, 3, 3)), 0.0, 5 / 3, 1, INTERPOLATIONS[interp], EXACT, 1, 0, 3.0,
-                dim, norm, kern.q_max, False, zero3.copy(), 2, np.ones(2), acc, work,
-                np.empty((5, 0)), acc)
+                dim, norm, kern.q_max, kern.code, zero3.copy(), 2, np.ones(2), acc, work,
+                np.empty((5, 0)), acc, Godunov(kernel=kern)._moment_table(dim))
     g = -acc[:1]  # acc_i = -m_j P* G_ij with m_j = 1
     fac = [norm * (2 * hk * hk) ** (-0.5 * dim) * math.exp(-0.5 * r[0] ** 2 / hk ** 2) / hk ** 2
            for hk in h]

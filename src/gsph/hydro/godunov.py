@@ -60,7 +60,10 @@ __all__ = ["Godunov"]
 INTERPOLATIONS = {"none": 0, "linear": 1, "cubic": 2}
 LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
 PREDICTORS = {"characteristic": 0, "hancock": 1}
+#: The empty moment table of the Gaussian, read-only like the compact kernels' tables so
+#: that the pair pass compiles once for every kernel.
 _NO_TABLE = np.zeros((0, 3))
+_NO_TABLE.setflags(write=False)
 
 #: The limiters' sign tests treat a projected slope as zero where it lies below SLOPE_NOISE
 #: times its pair's scale: (abs(q_i) + abs(q_j)) / r plus the two particles' gradient norms
@@ -207,7 +210,7 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
 @hot_loop
 def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                kind, vel_drift, n_rows, mass, acc, work, schedule, shift, table=None):
+                kind, vel_drift, n_rows, mass, acc, work, schedule, shift, table):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
     wrap, half, owner``: the positions, images and term owners of their
@@ -226,7 +229,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     ``kind``: the kernel's code (:attr:`gsph.kernels.Gaussian.code`; False and True select
     the sharp and smooth Gaussian); ``norm``, ``q_max``: its normalisation and support in
     units of h; ``table``: a compact kernel's
-    :meth:`~gsph.kernels.WendlandC4.pair_moment_table` in ``dim`` dimensions (omitted for
+    :meth:`~gsph.kernels.WendlandC4.pair_moment_table` in ``dim`` dimensions (empty for
     the Gaussian).
 
     Individual time steps (:mod:`gsph.timeline`): ``schedule`` (5, rows) holds, per row
@@ -260,10 +263,6 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
         work[a] = 0.0
     e_cut = math.exp(-q2) if kind == GAUSSIAN_SMOOTH else 0.0  # the smooth cut's bracket
     compact = kind >= WENDLAND_C4
-    if table is None:
-        tab = np.zeros((0, 3))
-    else:
-        tab = table
     kfac = np.empty(h.shape[0])  # norm (2 h^2)^(-d/2): W(sqrt2 h) = kfac exp(-r^2 / 2h^2)
     for a in prange(h.shape[0]):
         if compact:  # norm H^-d
@@ -285,7 +284,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
                 g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
                     i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                     grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor,
-                    c_shock, q2, e_cut, vel_drift, kind, dim, q_max, tab)
+                    c_shock, q2, e_cut, vel_drift, kind, dim, q_max, table)
                 continue
             if schedule[0, i] == 0.0 and schedule[0, j] == 0.0:
                 g_out[q, 0] = g_out[q, 1] = g_out[q, 2] = w_out[q] = 0.0
@@ -299,7 +298,7 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             gx, gy, gz, wq = _pair_flux(
                 i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v,
                 span, 0.5 * span, gamma, order, interp, solver, limiter, predictor, c_shock,
-                q2, e_cut, vel_drift, kind, dim, q_max, tab)
+                q2, e_cut, vel_drift, kind, dim, q_max, table)
             g_out[q, 0] = weight * gx
             g_out[q, 1] = weight * gy
             g_out[q, 2] = weight * gz
