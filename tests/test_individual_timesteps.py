@@ -36,6 +36,26 @@ def test_hot_spot_conserves_energy_and_momentum_to_round_off():
     assert sim.particle_updates < 0.7 * tl.sync_points * len(sim.pos)
 
 
+def test_small_periodic_box_with_images_conserves_energy():
+    """A hot particle in a periodic 6^2 box, narrower than twice the reach (the pairs need
+    periodic images): the sync points take every pair there (the searches of woken
+    particles would number their images differently), and energy and momentum stay
+    conserved to round-off (measured 5.6e-16)."""
+    g = (np.arange(6) + 0.5) / 6
+    pos = np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2)
+    u = np.full(len(pos), 1e-3)
+    u[0] = 10.0
+    parts = gsph.Particles(pos=pos, vel=np.zeros_like(pos), mass=1.0 / len(pos), u=u)
+    sim = gsph.Simulation(gsph.Scene(parts, gsph.Box([0, 0], [1, 1], periodic=True),
+                                     gamma=5 / 3), timesteps="individual")
+    assert len(sim._prepare().pairs.image_of) > 0
+    for _ in range(3):
+        sim.step()
+    e, p = energy_momentum(sim)
+    assert abs(e[-1] / e[0] - 1.0) < 1e-12
+    assert np.abs(p).max() < 1e-14
+
+
 def test_sync_points_work_on_the_pairs_of_the_free_particles(monkeypatch):
     """The pairs of a sync point (restricted searches, the limiter's wake-up rounds) are
     exactly the full search's pairs with a free member, the limiter leaves none of them

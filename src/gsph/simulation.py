@@ -572,7 +572,13 @@ class Simulation:
     def _find_pairs(self, pos, reach, n_real, rows=None, parent=None):
         """The neighbour pairs of ``pos`` (real particles, then ghosts) within ``reach``;
         with ``rows`` (a mask of the real particles) only those of ``rows`` and of their
-        ghosts (``parent``: the real particle of each ghost)."""
+        ghosts (``parent``: the real particle of each ghost), but all in a periodic box
+        that needs images (narrower than twice the reach): the searches of later woken
+        particles would number their images otherwise."""
+        d = self.dim
+        if rows is not None and len(reach) and np.any(
+                self.box.periodic[:d] & (reach.max() >= 0.5 * self.box.length[:d])):
+            rows = None
         if rows is not None:
             rows = np.concatenate([rows, rows[parent]])
         return find_pairs(pos, reach, self.dim, lo=self.box.lo, hi=self.box.hi,
