@@ -11,11 +11,11 @@ kernels. Needs ``pip install pysph``.
     python benchmarks/peers/pysph_box3d.py 16 [steps]
 """
 import sys
-import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+
+from _pysph import timed_solve
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
 
@@ -59,14 +59,8 @@ def run(n, steps=5, dt=1e-4, openmp=False):
         def configure_scheme(self):
             self.scheme.configure_solver(dt=dt, tf=steps * dt, adaptive_timestep=False)
 
-    argv = ["-d", tempfile.mkdtemp(prefix="pysph-box3d-"), "-q", "--disable-output"]
-    if openmp:
-        argv.append("--openmp")
     app = Box(fname="pysph_box3d")
-    app.setup(argv)
-    start = time.perf_counter()
-    app.solve()
-    wall = time.perf_counter() - start
+    _, wall = timed_solve(app, [], "pysph-box3d-", openmp)
     count = int(app.solver.count)
     return dict(code="PySPH 1.0b2 GSPH", n=len(m), steps=count, wall_time=wall,
                 us_per_particle_step=1e6 * wall / (count * len(m)))

@@ -11,10 +11,10 @@ set-up, which compiles its kernels, is not). Needs ``pip install pysph``.
 """
 import os
 import sys
-import tempfile
-import time
 
 import numpy as np
+
+from _pysph import timed_solve
 
 
 def run(nl, tf=0.15, openmp=False):
@@ -37,15 +37,8 @@ def run(nl, tf=0.15, openmp=False):
             self.scheme.configure(kernel_factor=self.hdx)
             self.scheme.configure_solver(tf=self.tf, dt=self.dt)
 
-    out = tempfile.mkdtemp(prefix="pysph-sod-")
-    argv = ["--nl", str(nl), "--tf", str(tf), "-d", out, "-q", "--disable-output"]
-    if openmp:
-        argv.append("--openmp")
     app = Peer(fname="pysph_sod")
-    app.setup(argv)
-    start = time.perf_counter()
-    app.solve()
-    wall = time.perf_counter() - start
+    out, wall = timed_solve(app, ["--nl", str(nl), "--tf", str(tf)], "pysph-sod-", openmp)
     pa = app.particles[0]
     x, rho = pa.x.copy(), pa.rho.copy()
     exact = gsph.analytic.riemann(dict(rho=1.0, p=1.0, v=0.0), dict(rho=0.125, p=0.1, v=0.0),
