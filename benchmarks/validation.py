@@ -108,7 +108,7 @@ def run_blast(name, spec):
     r = np.linalg.norm(ds["x"].values[:, :dim], axis=1)
     inside = r < rs
     res = dict(problem=name, n=scene.particles.n, steps=sim.step_count, wall_s=wall,
-               eta=sim.hydro.eta, r_shock_exact=rs, r_shock=r_front, r_shock_rel=r_front / rs - 1,
+               eta=sim.hydro.eta, kernel=sim.hydro.kernel.name, r_shock_exact=rs, r_shock=r_front, r_shock_rel=r_front / rs - 1,
                r_density_peak=float(c[np.nanargmax(prof["rho"])]),
                rho_peak_binned=float(np.nanmax(prof["rho"])),
                l1_rho_inside=float(np.mean(np.abs(ds["rho"].values[inside]

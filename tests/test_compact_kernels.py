@@ -241,13 +241,15 @@ def test_config_round_trip(scheme, kernel):
 
 
 def test_old_configs_and_reach_unchanged():
-    """The default and a sharp Gaussian's configs keep their keys; a compact kernel's
-    reach is its support (c_smooth 1) and grows with a wider rho*."""
-    assert Godunov().config() == dict(
-        scheme="godunov", order=2, interpolation="cubic", riemann="exact",
-        limiter="monotone", predictor="characteristic", cfl=0.5, c_shock=3.0, eta=1.0,
-        c_smooth=math.sqrt(2.0), kernel="gaussian", q_max=3.0, smoothing="consistent")
-    assert Godunov().reach_factor == 3.0 * math.sqrt(2.0)
+    """A sharp Gaussian's config (and the 1D/2D default's, as a run resolves it) keeps its
+    keys; a compact kernel's reach is its support (c_smooth 1) and grows with a wider
+    rho*."""
+    old = dict(scheme="godunov", order=2, interpolation="cubic", riemann="exact",
+               limiter="monotone", predictor="characteristic", cfl=0.5, c_shock=3.0, eta=1.0,
+               c_smooth=math.sqrt(2.0), kernel="gaussian", q_max=3.0, smoothing="consistent")
+    assert Godunov(kernel=Gaussian()).config() == old
+    assert Godunov().for_dimension(1).config() == old == Godunov().for_dimension(2).config()
+    assert Godunov(kernel=Gaussian()).reach_factor == 3.0 * math.sqrt(2.0)
     assert Godunov(kernel=WendlandC4()).reach_factor == WendlandC4.q_max
     assert StandardSPH(kernel=WendlandC6(), c_smooth=1.5).reach_factor == \
         1.5 * WendlandC6.q_max

@@ -7,6 +7,7 @@ import pytest
 
 import gsph
 from gsph.gravity import Direct, Tree
+from gsph.kernels import Gaussian
 
 
 def _run(scene, t_end, **kw):
@@ -43,27 +44,28 @@ def _evrard_benchmark(key, t):
 
 
 # N ~ 1000 (968 particles), direct sum, default hydro (Godunov, order 2, self-consistent
-# h), t = 0.6: (max |E_tot/E_tot(0) - 1|, E_pot(0), E_kin(0.6)). E_pot(0) of the
-# unsoftened sphere is -2/3; the softening takes 1.4% (fixed 0.05) and 3.5% (h) of it.
-# E_kin(0.6) of the N = 9952 benchmark is 0.1726: N = 1000 lags by 20-30%. (With the
-# lagged h of 27434b1: drifts 3.53e-4, 2.14e-2, 1.85e-3; E_kin 0.13742, 0.12012, 0.13495.)
-EVRARD_N1000 = {"fixed": (3.46e-4, -0.65715, 0.13834),
-                "adaptive": (2.00e-2, -0.64314, 0.12167),
-                "conserving": (5.12e-4, -0.64314, 0.13510)}
+# h, Wendland C4), t = 0.6: (max |E_tot/E_tot(0) - 1|, E_pot(0), E_kin(0.6)). E_pot(0) of
+# the unsoftened sphere is -2/3; the softening takes 1.4% (fixed 0.05) and 3.4% (h) of it.
+# E_kin(0.6) of the N = 9952 benchmark is 0.1726: N = 1000 lags by 10-22%. (With the
+# Gaussian: drifts 3.46e-4, 2.00e-2, 5.12e-4; E_pot(0) -0.65715, -0.64314; E_kin 0.13834,
+# 0.12167, 0.13510; with the lagged h of 27434b1: drifts 3.53e-4, 2.14e-2, 1.85e-3.)
+EVRARD_N1000 = {"fixed": (4.50e-4, -0.65715, 0.15518),
+                "adaptive": (1.90e-2, -0.64374, 0.13416),
+                "conserving": (5.52e-4, -0.64374, 0.15031)}
 
 
 def test_evrard_collapse_energy_and_momentum():
     """Evrard (1988) collapse, N ~ 1000 to t = 0.6 (before the core bounce), direct sum.
 
     With a fixed softening the total energy is kept to the kick-drift-kick error (measured
-    3.5e-4, asserted < 6e-4) while 20% of |E_pot| turns into kinetic energy. With the
+    4.5e-4, asserted < 6e-4) while 20% of |E_pot| turns into kinetic energy. With the
     softening following h (the default, formulation §6) the energy also changes as h
-    shrinks: measured 2.00% (asserted 1.6-2.7%: the drift is the missing dh/dx terms, not
+    shrinks: measured 1.90% (asserted 1.6-2.7%: the drift is the missing dh/dx terms, not
     round-off). The dh/dx terms of gsph.gravity.softening (``dh_terms=True``), with the
-    self-consistent h they assume, keep it to 1e-3 (measured 5.1e-4, in 21 steps; 1.85e-3
+    self-consistent h they assume, keep it to 1e-3 (measured 5.5e-4, in 19 steps; 1.85e-3
     with the lagged h). E_pot(0) within
     0.1% and E_kin(0.6) within 1% of their measured values (EVRARD_N1000; the three
-    softenings differ by 2-13% in E_kin). Momentum is conserved to round-off by the pairwise
+    softenings differ by 3-16% in E_kin). Momentum is conserved to round-off by the pairwise
     forces (measured 5e-17)."""
     scene = gsph.problems.evrard(n=1000)
     fixed = _run(scene, 0.6, gravity=Direct(softening=0.05))
@@ -97,9 +99,11 @@ def test_evrard_at_ten_thousand_particles_second_order():
     made before the scheme changes of a81b594 and 27434b1, which the lagged h reproduced to
     1.2e-4): E_kin +2.8e-3 relative, E_th -1.2e-3, E_pot +4.1e-4, against a resolution
     effect of 4% (E_kin of N = 19952: 0.18014). The whole collapse to t = 3 is
-    benchmarks/evrard.py (the figure on the gravity page)."""
+    benchmarks/evrard.py (the figure on the gravity page). The kernel is the benchmark's,
+    the Gaussian (the 3D default, Wendland C4, drifts by 9.8e-5 here)."""
     scene = gsph.problems.evrard(n=10000)
-    sim = _run(scene, 0.6, hydro=gsph.hydro.Godunov(order=2), gravity=Tree(softening=0.05))
+    sim = _run(scene, 0.6, hydro=gsph.hydro.Godunov(order=2, kernel=Gaussian()),
+               gravity=Tree(softening=0.05))
     d = sim.diagnostics()
     e = d["E_tot"].values
     assert np.all(sim.u > 0) and np.all(np.isfinite(sim.pos))

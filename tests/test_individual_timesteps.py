@@ -185,9 +185,11 @@ def test_gravity_collapse_with_individual_steps():
         e = d["E_tot"].values
         res[ts] = (np.abs(e / e[0] - 1.0).max(), sim.particle_updates,
                    float(d["E_th"].values[-1]))
-    # measured: 8.4e-4 and 9.5e-4; 7040 and 9568 updates; E_th 0.5733 and 0.5699
+    # measured (individual, global), Wendland C4 (the 3D default): 1.16e-3 and 1.31e-3;
+    # 5316 and 6240 updates (0.85); E_th 0.5249 and 0.5245 (the Gaussian: 8.4e-4 and
+    # 9.5e-4; 7040 and 9568 (0.74); E_th 0.5733 and 0.5699)
     assert res["individual"][0] < max(1.5 * res["global"][0], 1e-3)
-    assert res["individual"][1] < 0.85 * res["global"][1]
+    assert res["individual"][1] < 0.9 * res["global"][1]
     assert abs(res["individual"][2] / res["global"][2] - 1.0) < 0.02
 
 

@@ -299,8 +299,8 @@ def _warmup(args):
     runs = [("1D tube, Godunov", problems.sod(n=32), Godunov(), None),
             ("1D tube, standard SPH", problems.sod(n=32), StandardSPH(), None),
             ("2D slab, Godunov", problems.sod(n=16, dim=2), Godunov(), None),
-            ("3D blast, Godunov", problems.noh(n=8, dim=3), Godunov(), None),
-            ("3D sphere, Godunov + tree gravity", problems.evrard(n=500), Godunov(),
+            ("3D blast, Godunov (Wendland C4)", problems.noh(n=8, dim=3), Godunov(), None),
+            ("3D sphere, Godunov (C4) + tree gravity", problems.evrard(n=500), Godunov(),
              gravity.Tree()),
             ("3D sphere, standard SPH + tree gravity", problems.evrard(n=500), StandardSPH(),
              gravity.Tree())]

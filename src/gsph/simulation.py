@@ -14,6 +14,7 @@ from .hydro.density import density_sums, gradients_and_signal_speed, smoothing_l
 from .hydro import SCHEMES
 from .hydro import from_config as hydro_from_config
 from .hydro.godunov import Godunov
+from .kernels import Gaussian
 from .neighbours import find_pairs
 from .particles import Particles, first_duplicate
 from .scene import Scene
@@ -219,7 +220,10 @@ class Simulation:
         Initial state, box and equation of state.
     hydro : gsph.hydro.Godunov or gsph.hydro.StandardSPH or False, optional
         Hydrodynamics scheme (default ``Godunov()``: order 2, cubic interpolation, exact
-        solver, "monotone" limiter). ``False``: no hydrodynamics (collisionless particles
+        solver, "monotone" limiter, the Gaussian kernel in 1D and 2D and Wendland C4 in
+        3D). A scheme given no kernel takes the dimension's
+        (:meth:`gsph.hydro.scheme.Scheme.for_dimension`): ``sim.hydro`` is then that copy.
+        ``False``: no hydrodynamics (collisionless particles
         under ``gravity``; their smoothing lengths, the gravitational softening, are the
         scene's, or set once from the density at start-up where the scene has none).
     gravity : gsph.gravity.Tree or gsph.gravity.Direct, optional
@@ -287,8 +291,10 @@ class Simulation:
         if hydro is None and (cooling is not None or chemistry is not None):
             raise ValueError("cooling and chemistry act on gas: they need a hydro scheme")
         self.scene = scene
-        self.hydro = hydro
-        self._h_rule = hydro if hydro is not None else Godunov()
+        # a kernel left to the default becomes the dimension's (Scheme.for_dimension)
+        self.hydro = None if hydro is None else hydro.for_dimension(scene.dim)
+        # gravity alone: h (the adaptive softening) from the Gaussian's rho*
+        self._h_rule = self.hydro if hydro is not None else Godunov(kernel=Gaussian())
         self.gravity = gravity
         self.cooling = cooling
         self.chemistry = chemistry

@@ -126,19 +126,23 @@ PROBLEMS = {
 PROBLEMS_3D = ("sedov_3d", "simple_wave_3d", "noh_3d", "sod_3d")
 DEFAULT_PROBLEMS = tuple(p for p in PROBLEMS if p not in PROBLEMS_3D)
 
-#: Schemes compared: standard SPH, and Godunov SPH over order, interpolation and solver.
+#: Schemes compared: standard SPH, and Godunov SPH over order, interpolation and solver,
+#: all with the Gaussian kernel given explicitly (``gsph2_cubic`` is the default in 1D and
+#: 2D), and with the Wendland kernels (``gsph2_cubic_wendland4`` is the default in 3D).
 SCHEMES = {
     "sph": StandardSPH(),
     "sph_balsara": StandardSPH(switch="balsara"),
-    "gsph1": Godunov(order=1, interpolation="none"),
-    "gsph2_none": Godunov(order=2, interpolation="none"),
-    "gsph2_linear": Godunov(order=2, interpolation="linear"),
-    "gsph2_cubic": Godunov(order=2, interpolation="cubic"),
-    "gsph2_cubic_hllc": Godunov(order=2, interpolation="cubic", riemann="hllc"),
-    "gsph2_cubic_two_shock": Godunov(order=2, interpolation="cubic", riemann="two_shock"),
+    "gsph1": Godunov(order=1, interpolation="none", kernel=Gaussian()),
+    "gsph2_none": Godunov(order=2, interpolation="none", kernel=Gaussian()),
+    "gsph2_linear": Godunov(order=2, interpolation="linear", kernel=Gaussian()),
+    "gsph2_cubic": Godunov(order=2, interpolation="cubic", kernel=Gaussian()),
+    "gsph2_cubic_hllc": Godunov(order=2, interpolation="cubic", riemann="hllc",
+                                kernel=Gaussian()),
+    "gsph2_cubic_two_shock": Godunov(order=2, interpolation="cubic", riemann="two_shock",
+                                     kernel=Gaussian()),
     "gsph2_cubic_q2.5": Godunov(kernel=Gaussian(q_max=2.5)),
     "gsph2_cubic_q2": Godunov(kernel=Gaussian(q_max=2.0)),
-    "gsph2_cubic_eta0.8": Godunov(eta=0.8),
+    "gsph2_cubic_eta0.8": Godunov(eta=0.8, kernel=Gaussian()),
     "gsph2_cubic_eta0.8_q2.5": Godunov(eta=0.8, kernel=Gaussian(q_max=2.5)),
     "gsph2_cubic_smooth": Godunov(kernel=Gaussian(cut="smooth")),
     "gsph2_cubic_smooth_q2.5": Godunov(kernel=Gaussian(q_max=2.5, cut="smooth")),
@@ -147,12 +151,13 @@ SCHEMES = {
     "gsph2_cubic_wendland6": Godunov(kernel=WendlandC6()),
 }
 
-#: The schemes of the 3D study: the default (``gsph2_cubic``), shorter kernel reach (the
-#: truncation q_max) and fewer neighbours (eta), with the sharp or the smooth cut-off
-#: (``Gaussian(cut="smooth")``), the HLLC solver, first order and the Wendland C4 and C6
-#: kernels; the neighbour count within the reach q_max sqrt2 eta (m/rho)^(1/3) is (4 pi/3)
-#: (sqrt2 q_max eta)^3: 320 for the default, 185 (q_max 2.5), 95 (q_max 2), 164 (eta 0.8),
-#: 95 (both); within the Wendland support q_max eta (m/rho)^(1/3): 128 (C4), 174 (C6).
+#: The schemes of the 3D study: the Gaussian (``gsph2_cubic``, I02's kernel), shorter
+#: kernel reach (the truncation q_max) and fewer neighbours (eta), with the sharp or the
+#: smooth cut-off (``Gaussian(cut="smooth")``), the HLLC solver, first order and the
+#: Wendland C4 (the 3D default) and C6 kernels; the neighbour count within the reach q_max
+#: sqrt2 eta (m/rho)^(1/3) is (4 pi/3) (sqrt2 q_max eta)^3: 320 for the Gaussian, 185 (q_max
+#: 2.5), 95 (q_max 2), 164 (eta 0.8), 95 (both); within the Wendland support q_max eta
+#: (m/rho)^(1/3): 128 (C4), 174 (C6).
 SCHEMES_3D = ("gsph2_cubic", "gsph2_cubic_q2.5", "gsph2_cubic_q2", "gsph2_cubic_eta0.8",
               "gsph2_cubic_eta0.8_q2.5", "gsph2_cubic_hllc", "gsph1", "gsph2_cubic_smooth",
               "gsph2_cubic_smooth_q2.5", "gsph2_cubic_smooth_eta0.8", "gsph2_cubic_wendland4",

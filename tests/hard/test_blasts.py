@@ -35,15 +35,17 @@ def _blast(scene, hydro):
 #              the spike)
 #   2D 32^2:   order 1 +0.07%, 2.233;  order 2 +0.20%, 2.319 (24^2: +0.73% / +0.41%,
 #              1.883 / 1.944)
-#   3D 20^3:   order 1 +0.14%, 1.354;  order 2 -0.20%, 1.386 (16^3: -1.55% / -3.2%,
-#              1.231 / 1.257)
+#   3D 20^3 with the Gaussian: order 1 +0.14%, 1.354; order 2 -0.20%, 1.386 (16^3: -1.55%
+#              / -3.2%, 1.231 / 1.257); with Wendland C4, the 3D default since the 3D
+#              study: order 1 -0.40%, 1.477; order 2 -0.44%, 1.491 (16^3: +0.50% / +0.40%,
+#              1.323 / 1.346)
 # The peak lies in bin 18 of 30 (0.90-0.95 r_s) in 1D order 1, 2D and 3D, bin 19 in 1D
 # order 2. Asserted: the radius within 2x the largest measured deviation of its dimension,
 # the peak within 1.5% of its measured value (the orders differ by 4-5% in 1D and 2D and
-# 2.4% in 3D, the next coarser lattice by 10-20%).
+# 1% in 3D, the next coarser lattice by 10-20%).
 SEDOV_PEAK = {(1, 1): 3.349, (1, 2): 3.179, (2, 1): 2.233, (2, 2): 2.319,
-              (3, 1): 1.354, (3, 2): 1.386}
-SEDOV_FRONT_TOL = {1: {1: 0.01, 2: 0.005}, 2: {1: 0.004, 2: 0.004}, 3: {1: 0.004, 2: 0.004}}
+              (3, 1): 1.477, (3, 2): 1.491}
+SEDOV_FRONT_TOL = {1: {1: 0.01, 2: 0.005}, 2: {1: 0.004, 2: 0.004}, 3: {1: 0.009, 2: 0.009}}
 
 
 def _check_sedov(c, prof, rs, dim, order):
@@ -96,14 +98,18 @@ def test_noh_1d(order, riemann):
 #   3D with the self-consistent h (smoothing="consistent", the default since f67877e):
 #                          n=32: order 1 42.09, +22.4%; order 2 43.39, +20.4%
 #                          n=24: order 1 32.76, +37.0%; order 2 33.55, +35.6%
+#   3D with Wendland C4 (the 3D default since the 3D study; 44 neighbours at eta 0.7):
+#                          n=32: order 1 60.10, +4.9%; order 2 62.25, +3.6%
+#                          n=24: order 1 48.57, +13.8%; order 2 51.39, +12.9%
 # Asserted: the density at n within 2% and the radius within 1 point of the measured
 # values, and the convergence: the density deficit and the radius error of the coarse
-# lattice over those at n (measured 2D 1.96 / 1.94 and 1.84 / 1.78, 3D 1.43 / 1.48 and
-# 1.65 / 1.74; the lattice spacings differ by 1.5 and 1.33).
+# lattice over those at n (measured 2D 1.96 / 1.94 and 1.84 / 1.78, 3D 3.96 / 7.19 and
+# 2.83 / 3.54 (Gaussian: 1.43 / 1.48 and 1.65 / 1.74); the lattice spacings differ by 1.5
+# and 1.33).
 # dim: (n, coarse n, eta, exact post-shock density, {order: (density, radius error)},
 #       least density-deficit ratio, least radius-error ratio)
 NOH_MULTI_D = {2: (60, 40, 1.0, 16.0, {1: (14.36, 0.125), 2: (14.45, 0.120)}, 1.7, 1.6),
-               3: (32, 24, 0.7, 64.0, {1: (42.09, 0.224), 2: (43.39, 0.204)}, 1.25, 1.5)}
+               3: (32, 24, 0.7, 64.0, {1: (60.10, 0.049), 2: (62.25, 0.036)}, 3.3, 2.4)}
 
 
 def _noh_octant(dim, n, order, eta):

@@ -553,10 +553,11 @@ class Godunov(Scheme):
         force kernel's width (sqrt2 for the Gaussian, 1 for a compact kernel), and the
         cost grows with it.
     kernel : gsph.kernels.Gaussian, gsph.kernels.WendlandC4 or gsph.kernels.WendlandC6
-        The kernel (default ``Gaussian()``). With the Gaussian the pair force is the
-        product kernel of I02 (width sqrt2 h); with a compact kernel it is the kernel
-        itself, G_ij = V2_ij(h_i) grad_i W(r, h_i) + V2_ij(h_j) grad_i W(r, h_j) (module
-        docstring).
+        The kernel (default None: the dimension's, ``WendlandC4()`` in 3D and
+        ``Gaussian()`` in 1D and 2D, :meth:`~gsph.hydro.scheme.Scheme.for_dimension`).
+        With the Gaussian the pair force is the product kernel of I02 (width sqrt2 h); with
+        a compact kernel it is the kernel itself, G_ij = V2_ij(h_i) grad_i W(r, h_i) +
+        V2_ij(h_j) grad_i W(r, h_j) (module docstring).
     smoothing : {"consistent", "lagged"}
         "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
         step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
@@ -595,7 +596,7 @@ class Godunov(Scheme):
         return dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
                     riemann=self.riemann, limiter=self.limiter, predictor=self.predictor,
                     cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
-                    c_smooth=self.c_smooth, **self._kernel_config())
+                    **self._kernel_config())
 
     def accelerations(self, pairs, state, dt, n_rows, vel_drift=None):
         """Streamed pair pass: (acc, work) for the first ``n_rows`` particles.

@@ -174,8 +174,7 @@ class StandardSPH(Scheme):
     def config(self):
         """Options as a plain dict (for snapshots and checkpoints)."""
         return dict(scheme=self.name, alpha=self.alpha, beta=self.beta, switch=self.switch,
-                    cfl=self.cfl, eta=self.eta, c_smooth=self.c_smooth,
-                    **self._kernel_config())
+                    cfl=self.cfl, eta=self.eta, **self._kernel_config())
 
     def viscosity_coefficients(self, state):
         """alpha_i of every particle (real and ghost): constant, or Balsara-limited."""
