@@ -30,7 +30,9 @@ def check_guards(sim, radiated=0.0):
                 f"the smoothing length of {where} collapsed below "
                 f"{f'{floor:.3e} {length}'.strip()} ({what}) in the step from t = "
                 f"{sim._time_text(sim.time)}: its particles clump far inside their "
-                "kernels. Use a fixed softening, "
+                "kernels. With the adaptive softening use gsph.gravity.Tree(dh_terms=True) "
+                "with gsph.hydro.Godunov(energy_split=\"kernel\") (and grad_h=True for "
+                "the Gaussian kernel), or a fixed softening, "
                 "gsph.gravity.Tree(softening=...), or pass a smaller h_min to run() "
                 "(0 turns the guard off)")
     if energy_tol is None:
@@ -48,5 +50,6 @@ def check_guards(sim, radiated=0.0):
             f"start ({f'{scale:.6g} {energy}'.strip()}) in the step from t = "
             f"{sim._time_text(sim.time)}: E_tot + E_radiated = {e:.6g}, was {e0:.6g}, "
             f"above energy_tol = {energy_tol:g}; the smallest h is that of {where}. Try "
-            "a smaller cfl, gravity with dh_terms=True or a fixed softening, or pass a "
-            "larger energy_tol to run() (None turns the guard off)")
+            "a smaller cfl, gravity with dh_terms=True (with Godunov(energy_split=\"kernel\") "
+            "where a clump forms) or a fixed softening, or pass a larger energy_tol to "
+            "run() (None turns the guard off)")

@@ -57,6 +57,8 @@ class Direct(Solver):
     dh_terms : bool
         With the adaptive softening, add the energy-conserving dh/dx force terms
         (:mod:`gsph.gravity.softening`); default False.
+    softening_min : float or Quantity, optional
+        A floor under the adaptive softening (see :class:`gsph.gravity.pairwise.Solver`).
 
     Examples
     --------

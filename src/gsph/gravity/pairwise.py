@@ -166,19 +166,31 @@ class Solver:
     the dh/dx force terms of :mod:`gsph.gravity.softening`, which conserve the energy as
     h changes (off by default: they deepen the well where a few particles clump at the
     centre of a collapse, which then runs away earlier; see :doc:`/gravity`).
+    ``softening_min``: with the adaptive softening, a floor under it (a length, as
+    ``softening``): particle i is softened by max(h_i, softening_min), and where h_i is
+    below the floor its softening, and so its dh/dx terms, no longer change with h_i (the
+    minimum softening of adaptive-softening codes, e.g. Iannuzzi & Dolag 2011, MNRAS 417,
+    2846; Gadget-2's MinGasHsmlFractional bounds h by the softening instead). Energy stays
+    conserved; a clump of particles whose h shrinks with them cannot deepen its own
+    softened well beyond G m / softening_min (:doc:`/gravity`, known limits).
     """
 
     name = "gravity"
     kind = None
 
-    def __init__(self, G=None, softening=None, dh_terms=False):
+    def __init__(self, G=None, softening=None, dh_terms=False, softening_min=None):
         self._options_given = {
             "G": None if G is None else check_option(G, "G", (3, -1, -2), allow_zero=True),
             "softening": None if softening is None else check_option(softening, "softening",
-                                                                     "length")}
+                                                                     "length"),
+            "softening_min": None if softening_min is None else check_option(
+                softening_min, "softening_min", "length")}
+        if softening is not None and softening_min is not None:
+            raise ValueError("softening_min is a floor under the adaptive softening "
+                             "(softening=None); a fixed softening needs none")
         # code-unit values as given, until bind() converts the Quantities
-        self.G, self.softening = (None if has_units(v) else v
-                                  for v in self._options_given.values())
+        self.G, self.softening, self.softening_min = (None if has_units(v) else v
+                                                      for v in self._options_given.values())
         if dh_terms not in (True, False):
             raise ValueError(f"dh_terms must be True or False, got {dh_terms!r}")
         if dh_terms and softening is not None:
@@ -194,6 +206,8 @@ class Solver:
         given = self._options_given
         self.G = units.option_to_code(given["G"], (3, -1, -2), "G")
         self.softening = units.option_to_code(given["softening"], "length", "softening")
+        self.softening_min = units.option_to_code(given["softening_min"], "length",
+                                                  "softening_min")
 
     def compute(self, pos, mass, h, G=1.0, targets=None, dphi_dh=False):
         """Accelerations and potentials (code units) of the particles ``targets``.
@@ -205,7 +219,8 @@ class Solver:
         mass : float or array_like, shape (N,)
             Masses (>= 0).
         h : float or array_like, shape (N,)
-            Smoothing lengths (> 0, Gaussian widths).
+            Smoothing lengths (> 0, Gaussian widths); each softens as max(h_i,
+            ``softening_min``) where the solver has that floor.
         G : float
             Gravitational constant in code units.
         targets : array_like of int, optional
@@ -221,9 +236,14 @@ class Solver:
         dphi_dh : ndarray, shape (len(targets),)
             Only when ``dphi_dh`` is True: (1/m_i) dE_pot/dh_i = G h_i sum_{j != i} m_j
             (2/sqrt(pi)) exp(-r_ij^2/H_ij^2) / H_ij^3, the softening derivative that the
-            force terms of an adaptive softening need (:mod:`gsph.gravity.softening`).
+            force terms of an adaptive softening need (:mod:`gsph.gravity.softening`);
+            zero where h_i is below ``softening_min``.
         """
-        acc, phi, dh = self._sum(*check_inputs(pos, mass, h, G, targets))
+        pos, mass, h2, G, targets = check_inputs(pos, mass, h, G, targets)
+        floor2 = 0.0 if self.softening_min is None else float(self.softening_min) ** 2
+        acc, phi, dh = self._sum(pos, mass, np.maximum(h2, floor2), G, targets)
+        if floor2 > 0.0:
+            dh[h2[targets] < floor2] = 0.0
         return (acc, phi, dh) if dphi_dh else (acc, phi)
 
     def accelerations(self, pos, mass, h, G=1.0, targets=None):
@@ -233,7 +253,8 @@ class Solver:
     def config(self):
         """Options as a plain dict (for snapshots and checkpoints), with ``kind``; G and
         softening as given (Quantities as :func:`gsph.units.option_config` writes them)."""
-        given = {k: option_config(v) for k, v in self._options_given.items()}
+        given = {k: option_config(v) for k, v in self._options_given.items()
+                 if k != "softening_min" or v is not None}  # configs before the floor
         return dict(kind=self.kind, **given, dh_terms=self.dh_terms, **self._options())
 
     @classmethod

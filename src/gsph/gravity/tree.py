@@ -376,6 +376,8 @@ class Tree(Solver):
     dh_terms : bool
         With the adaptive softening, add the energy-conserving dh/dx force terms
         (:mod:`gsph.gravity.softening`); default False.
+    softening_min : float or Quantity, optional
+        A floor under the adaptive softening (see :class:`gsph.gravity.pairwise.Solver`).
 
     Notes
     -----
@@ -400,8 +402,8 @@ class Tree(Solver):
     kind = "tree"
 
     def __init__(self, theta=0.7, leaf_size=12, group_size=32, G=None, softening=None,
-                 dh_terms=False):
-        super().__init__(G, softening, dh_terms)
+                 dh_terms=False, softening_min=None):
+        super().__init__(G, softening, dh_terms, softening_min)
         theta = float(theta)
         if not (0.0 < theta <= 1.0):
             raise ValueError(f"theta must lie in (0, 1], got {theta!r}")

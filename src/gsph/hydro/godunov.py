@@ -41,6 +41,44 @@ computed by quadrature over the lens of the two supports
 kernel and dimension at 257 q in units of the lens half-length, mu_n / (1 - q/2)^n, and
 interpolated (:func:`_table_moments`, 4-point Lagrange, 6e-9 of the moments). The pair
 terms stay antisymmetric: momentum and energy are conserved to round-off.
+
+Grad-h terms (option ``grad_h``). With h_i set by rho*_i (h_i rho*_i^(1/d) = eta
+m_i^(1/d)), the density a particle sees changes also through its h: drho*_i/dt =
+(1/Omega_i) sum_j m_j v_ij . grad_i W(x_i - x_j, c h_i), Omega_i = 1 + (h_i / (d rho*_i))
+drho*_i/dh_i (Springel & Hernquist 2002, MNRAS 333, 649, eqs. 7-8; Price & Monaghan 2007,
+MNRAS 374, 1347, eq. 12). Each side's kernel term of the pair force then carries its own
+particle's factor,
+
+    G_ij = V2_ij(h_i) grad_i W(x_i - x_j, w h_i) / Omega_i + V2_ij(h_j) grad_i W(x_i - x_j,
+    w h_j) / Omega_j
+
+(w = sqrt2 for the Gaussian, 1 for a compact kernel), as the f_i of Springel & Hernquist's
+eq. 7 multiply theirs. G_ij is still antisymmetric and enters the momentum and energy
+equations alike, so both stay conserved to round-off; the pressure work now follows the
+density rise of a clump whose h shrinks with it. Omega is that of rho*
+(:func:`gsph.hydro.density.density_sums`), the density whose kernel the force's is for a
+compact kernel (c_smooth 1) and for the Gaussian at its default c_smooth = sqrt2 (the
+width of I02's product kernel); it is bounded below by
+:data:`gsph.gravity.softening.OMEGA_MIN`, as in the softening's terms.
+
+Energy split (option ``energy_split``). The pair's heating, m_i m_j P* (v_i - v_j) . G_ij
+per unit time, is shared between the two particles by the interface velocity V of the
+work term w = V . P* G_ij (du_i/dt gets -m_j (w - v_i . P* G_ij), du_j the rest; their sum
+does not depend on V, so any V conserves the energy to round-off). "riemann" (I02): V =
+v*, the contact velocity of the pair's Riemann problem. "kernel": V = (1 - a_i) v_i + a_i
+v_j along the force axis, a_i = T_i / (T_i + T_j) with T_i = V2_ij(h_i) |grad W(w h_i)| /
+Omega_i the pair's kernel term of particle i, so that each particle is heated by its own
+kernel's share, as in the energy equation of SPH with variable h, du_i/dt = (P_i /
+(Omega_i rho_i^2)) sum_j m_j v_ij . grad_i W(h_i) (Springel & Hernquist 2002, eq. 9; Price
+2012, J. Comput. Phys. 231, 759, eq. 76). Where h_i and h_j differ little (a_i ~ 1/2) V
+is the pair's mean velocity. Limitation: V is taken at the step's start, so the kinetic
+energy a particle gains within the step is paid from its own u (second order in the
+step), where I02's v* has the pair's interface do that work; a cold particle struck by a
+strong blast can then reach u <= 0 (a Sedov hot spot with individual time steps does).
+Where a dense clump of small h meets diffuse gas of large
+h, "riemann" gives the clump particles half of the work of the diffuse neighbours'
+kernels, so a contracting clump that its surroundings recede from cools while its density
+rises (measured in the Evrard collapse: :doc:`/gravity`, known limits), "kernel" does not.
 """
 import math
 import numbers
@@ -50,8 +88,10 @@ import numpy as np
 from numba import prange
 
 from .._jit import PAIR_CHUNK, hot_loop
+from ..gravity.softening import OMEGA_MIN
 from ..kernels import GAUSSIAN_SMOOTH, WENDLAND_C4, Gaussian, wendland_shape
 from ..neighbours import pair_vector
+from .density import density_sums
 from .riemann import solve, solver_code
 from .scheme import Scheme, check_choice, check_number
 
@@ -60,6 +100,8 @@ __all__ = ["Godunov"]
 INTERPOLATIONS = {"none": 0, "linear": 1, "cubic": 2}
 LIMITERS = {"i02": 0, "monotone": 1, "van_leer": 2}
 PREDICTORS = {"characteristic": 0, "hancock": 1}
+#: How a pair's heating is shared (module docstring, "Energy split").
+ENERGY_SPLITS = ("riemann", "kernel")
 #: The empty moment table of the Gaussian, read-only like the compact kernels' tables so
 #: that the pair pass compiles once for every kernel.
 _NO_TABLE = np.zeros((0, 3))
@@ -210,7 +252,8 @@ def scatter_pair_terms(c0, c1, pi, pj, owner, mass, g, w, acc, work):
 @hot_loop
 def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, grad_p, grad_v, dt,
                 gamma, order, interp, solver, limiter, predictor, c_shock, dim, norm, q_max,
-                kind, vel_drift, n_rows, mass, acc, work, schedule, shift, table):
+                kind, vel_drift, n_rows, mass, acc, work, schedule, shift, table,
+                inv_omega=None, kernel_split=False):
     """acc_i = -sum_j m_j P*_ij G_ij and work_i = sum_j m_j P*_ij v*_ij . G_ij (I02 eqs.
     67-68) of the first ``n_rows`` particles, streamed over the pairs ``pi, pj`` (``pos,
     wrap, half, owner``: the positions, images and term owners of their
@@ -230,7 +273,10 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
     the sharp and smooth Gaussian); ``norm``, ``q_max``: its normalisation and support in
     units of h; ``table``: a compact kernel's
     :meth:`~gsph.kernels.WendlandC4.pair_moment_table` in ``dim`` dimensions (empty for
-    the Gaussian).
+    the Gaussian); ``inv_omega``: 1/Omega of every row (ghosts and images included) for
+    the grad-h form of G_ij (module docstring), left out (or None) for I02's;
+    ``kernel_split``: the pair's heating shared by the kernel terms (energy split
+    "kernel" of the module docstring), left out for I02's contact-velocity split.
 
     Individual time steps (:mod:`gsph.timeline`): ``schedule`` (5, rows) holds, per row
     (ghosts and images included), whether it starts a step now, the end tick of the step
@@ -269,6 +315,9 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             kfac[a] = norm * (q_max * h[a]) ** (-dim)
         else:
             kfac[a] = norm * (2.0 * (h[a] * h[a])) ** (-0.5 * dim)
+    if inv_omega is not None:  # grad-h: each side's kernel term over its Omega
+        for a in prange(h.shape[0]):
+            kfac[a] *= inv_omega[a]
     npair = pi.shape[0]
     g_out = np.empty((min(PAIR_CHUNK, npair), 3))
     w_out = np.empty(min(PAIR_CHUNK, npair))
@@ -281,10 +330,12 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             i = pi[k]
             j = pj[k]
             if not individual:
-                g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q] = _pair_flux(
+                g_out[q, 0], g_out[q, 1], g_out[q, 2], w_out[q], a_i = _pair_flux(
                     i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                     grad_v, dt, hdt, gamma, order, interp, solver, limiter, predictor,
                     c_shock, q2, e_cut, vel_drift, kind, dim, q_max, table)
+                if kernel_split:
+                    w_out[q] = _split_work(vel, i, j, a_i, g_out[q])
                 continue
             if schedule[0, i] == 0.0 and schedule[0, j] == 0.0:
                 g_out[q, 0] = g_out[q, 1] = g_out[q, 2] = w_out[q] = 0.0
@@ -295,14 +346,14 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
             end = min(schedule[2, i], schedule[2, j])
             span = (end - now) * tick
             weight = (end - min(schedule[1, i], schedule[1, j])) * tick
-            gx, gy, gz, wq = _pair_flux(
+            gx, gy, gz, wq, a_i = _pair_flux(
                 i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v,
                 span, 0.5 * span, gamma, order, interp, solver, limiter, predictor, c_shock,
                 q2, e_cut, vel_drift, kind, dim, q_max, table)
             g_out[q, 0] = weight * gx
             g_out[q, 1] = weight * gy
             g_out[q, 2] = weight * gz
-            w_out[q] = weight * wq
+            w_out[q] = _split_work(vel, i, j, a_i, g_out[q]) if kernel_split else weight * wq
             s_out[q, 0] = 0.5 * span * g_out[q, 0]
             s_out[q, 1] = 0.5 * span * g_out[q, 1]
             s_out[q, 2] = 0.5 * span * g_out[q, 2]
@@ -315,7 +366,8 @@ def pair_fluxes(pi, pj, pos, wrap, half, owner, rho, p, c, vel, h, grad_rho, gra
 def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p, grad_v, dt,
                hdt, gamma, order, interp, solver, limiter, predictor, c_shock, q2, e_cut,
                vel_drift, kind, dim, q_max, table):
-    """P* G_ij (3 components) and P* v* e.G_ij of pair (i, j): the body of
+    """P* G_ij (3 components), P* v* e.G_ij and the share a_i of particle i's kernel term
+    in G_ij (for the energy split "kernel" of the module docstring) of pair (i, j): the body of
     :func:`pair_fluxes` (``kfac``: the kernel factor norm (2 h^2)^(-d/2) of each
     particle, norm H^-d for a compact kernel; ``e_cut``: exp(-q_max^2) for the smooth
     cut-off's gradient, else 0)."""
@@ -339,7 +391,7 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
         if r2 < q2 * 2.0 * hj2:
             gj = kfac[j] * (math.exp(-0.5 * r2 / hj2) - e_cut) / hj2
     if gi == 0.0 and gj == 0.0:
-        return 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.5
     ex = d0 / rr
     ey = d1 / rr
     ez = d2 / rr
@@ -492,7 +544,16 @@ def _pair_flux(i, j, pos, wrap, half, rho, p, c, vel, h, kfac, grad_rho, grad_p,
                  + (vel[i, 2] + vel[j, 2]) * uz)
     m_e = 0.5 * ((vel[i, 0] + vel[j, 0]) * ex + (vel[i, 1] + vel[j, 1]) * ey
                  + (vel[i, 2] + vel[j, 2]) * ez)
-    return f * ux, f * uy, f * uz, (vstar * e_u + m_u - m_e * e_u) * f
+    return (f * ux, f * uy, f * uz, (vstar * e_u + m_u - m_e * e_u) * f,
+            v2i * gi / (v2i * gi + v2j * gj))
+
+
+@numba.njit(cache=True, inline="always")
+def _split_work(vel, i, j, a_i, g):
+    """The work term V . g of the energy split "kernel" (module docstring): V = (1 - a_i)
+    v_i + a_i v_j, so that particle i gets the share a_i of the pair's heating."""
+    return ((1.0 - a_i) * (vel[i, 0] * g[0] + vel[i, 1] * g[1] + vel[i, 2] * g[2])
+            + a_i * (vel[j, 0] * g[0] + vel[j, 1] * g[1] + vel[j, 2] * g[2]))
 
 
 @hot_loop
@@ -562,18 +623,32 @@ class Godunov(Scheme):
         "consistent" (default): h_i rho*_i(h_i)^(1/d) = eta m_i^(1/d) solved at every
         step (Newton, to ``Simulation.H_TOL``); "lagged": h of step n + 1 from the rho*
         of step n (the rule of configs written before the option).
+    grad_h : bool
+        True: each side's kernel term of the pair force divided by its particle's Omega
+        (the grad-h terms of Springel & Hernquist 2002; module docstring), which costs one
+        more density pass per step; global time steps only. Default False (I02's force).
+    energy_split : {"riemann", "kernel"}
+        How a pair's heating is shared between its two particles (module docstring):
+        "riemann" (default, I02), by the contact velocity of its Riemann problem;
+        "kernel", by the two kernel terms of the pair force, each particle heated by its
+        own kernel's share (the energy equation of SPH with variable h). Both conserve
+        energy to round-off.
 
     Examples
     --------
     >>> Godunov(order=2, interpolation="cubic", riemann="exact")
     Godunov(order=2, interpolation='cubic', riemann='exact', limiter='monotone', cfl=0.5)
+    >>> g = Godunov(grad_h=True, energy_split="kernel")
+    >>> g.grad_h, g.energy_split
+    (True, 'kernel')
     """
 
     name = "godunov"
 
     def __init__(self, order=2, interpolation="cubic", riemann="exact", limiter="monotone", cfl=0.5,
                  c_shock=3.0, eta=1.0, c_smooth=None, kernel=None,
-                 predictor="characteristic", smoothing="consistent"):
+                 predictor="characteristic", smoothing="consistent", grad_h=False,
+                 energy_split="riemann"):
         if isinstance(order, bool) or not isinstance(order, numbers.Integral) \
                 or order not in (1, 2):
             raise ValueError(f"order must be 1 or 2 (an int), got {order!r}")
@@ -582,6 +657,10 @@ class Godunov(Scheme):
         self.limiter = check_choice("limiter", limiter, LIMITERS)
         self.predictor = check_choice("predictor", predictor, PREDICTORS)
         self.c_shock = check_number("c_shock", c_shock, 0.0, math.inf)
+        if not isinstance(grad_h, (bool, np.bool_)):
+            raise ValueError(f"grad_h must be True or False, got {grad_h!r}")
+        self.grad_h = bool(grad_h)
+        self.energy_split = check_choice("energy_split", energy_split, ENERGY_SPLITS)
         self._set_common(cfl, eta, c_smooth, kernel, smoothing)
         self.order = int(order)
         self.riemann = str(riemann)
@@ -592,11 +671,24 @@ class Godunov(Scheme):
         return self.order == 2 or self.interpolation == "cubic"
 
     def config(self):
-        """Options as a plain dict (for snapshots and checkpoints)."""
-        return dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
-                    riemann=self.riemann, limiter=self.limiter, predictor=self.predictor,
-                    cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
-                    **self._kernel_config())
+        """Options as a plain dict (for snapshots and checkpoints); ``grad_h`` and
+        ``energy_split`` only where they differ from I02's, so that the configs of I02's
+        scheme stay as they were."""
+        out = dict(scheme=self.name, order=self.order, interpolation=self.interpolation,
+                   riemann=self.riemann, limiter=self.limiter, predictor=self.predictor,
+                   cfl=self.cfl, c_shock=self.c_shock, eta=self.eta,
+                   **self._kernel_config())
+        if self.grad_h:
+            out["grad_h"] = True
+        if self.energy_split != "riemann":
+            out["energy_split"] = self.energy_split
+        return out
+
+    @classmethod
+    def from_config(cls, cfg):
+        """Inverse of :meth:`config` (a config without ``grad_h`` or ``energy_split``
+        has I02's)."""
+        return super().from_config({"grad_h": False, "energy_split": "riemann", **cfg})
 
     def accelerations(self, pairs, state, dt, n_rows, vel_drift=None):
         """Streamed pair pass: (acc, work) for the first ``n_rows`` particles.
@@ -610,14 +702,34 @@ class Godunov(Scheme):
                              f"velocities (ghosts included), got {vel_drift.shape}")
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
+        variant = self._variant(self._inv_omega(pairs, state, n_rows) if self.grad_h
+                                else None)
         pair_fluxes(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                     pairs.owner, state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
                     state.grad_p, state.grad_v, dt, state.gamma, self.order,
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
                     self.kernel.q_max, self.kernel.code, vel_drift, n_rows, state.mass, acc,
-                    work, np.empty((5, 0)), acc, self._moment_table(state.dim))
+                    work, np.empty((5, 0)), acc, self._moment_table(state.dim), *variant)
         return acc, work
+
+    def _variant(self, inv_omega):
+        """The trailing arguments of :func:`pair_fluxes` for the grad-h force and the
+        energy split (none for I02's scheme, which compiles as before)."""
+        if self.energy_split == "kernel":
+            return inv_omega, True
+        return () if inv_omega is None else (inv_omega,)
+
+    def _inv_omega(self, pairs, state, n_rows):
+        """1/Omega of every row of ``state`` (Omega of rho* over ``pairs``, bounded below
+        by OMEGA_MIN; ghosts and images take their particle's), for the grad-h force."""
+        omega = np.empty(n_rows)
+        density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
+                     pairs.owner, n_rows, state.mass, state.h, self.c_smooth, state.dim,
+                     state.norm, self.kernel.smooth_norm(state.dim), self.kernel.q_max,
+                     self.kernel.code, omega)
+        inv = 1.0 / np.maximum(omega, OMEGA_MIN)
+        return np.concatenate([inv, inv[state.parent]])
 
     def _moment_table(self, dim):
         """The pair-weight moments a compact kernel's V2_ij interpolates (an empty table
@@ -631,6 +743,10 @@ class Godunov(Scheme):
         impulses ``dv``, minus the specific energy changes ``work`` and position offsets
         ``shift`` of the first ``n_rows`` particles from the pairs with a member that
         starts a step (``schedule``: see :func:`pair_fluxes`)."""
+        if self.grad_h:
+            raise NotImplementedError(
+                "grad_h=True needs every particle's Omega at each pair pass, which the sync "
+                "points of individual time steps do not sum; use timesteps=\"global\"")
         dv = np.empty((n_rows, 3))
         work = np.empty(n_rows)
         shift = np.empty((n_rows, 3))
@@ -640,11 +756,15 @@ class Godunov(Scheme):
                     INTERPOLATIONS[self.interpolation], self.solver, LIMITERS[self.limiter],
                     PREDICTORS[self.predictor], self.c_shock, state.dim, state.norm,
                     self.kernel.q_max, self.kernel.code, vel_drift, n_rows, state.mass, dv,
-                    work, schedule, shift, self._moment_table(state.dim))
+                    work, schedule, shift, self._moment_table(state.dim),
+                    *self._variant(None))
         return dv, work, shift
 
     def __repr__(self):
         extra = "" if self.predictor == "characteristic" else f", predictor={self.predictor!r}"
         extra += "" if self.smoothing == "consistent" else f", smoothing={self.smoothing!r}"
+        extra += ", grad_h=True" if self.grad_h else ""
+        extra += "" if self.energy_split == "riemann" else \
+            f", energy_split={self.energy_split!r}"
         return (f"Godunov(order={self.order}, interpolation={self.interpolation!r}, "
                 f"riemann={self.riemann!r}, limiter={self.limiter!r}, cfl={self.cfl}{extra})")
