@@ -101,6 +101,8 @@ def test_noh_1d(order, riemann):
 #   3D with Wendland C4 (the 3D default since the 3D study; 44 neighbours at eta 0.7):
 #                          n=32: order 1 60.10, +4.9%; order 2 62.25, +3.6%
 #                          n=24: order 1 48.57, +13.8%; order 2 51.39, +12.9%
+#                          (n=96, benchmarks/validation.py: 77.7, -5.3%: at eta 0.7 the
+#                          C4 density overshoots once resolved; at eta 1 57.5, +6.1%)
 # Asserted: the density at n within 2% and the radius within 1 point of the measured
 # values, and the convergence: the density deficit and the radius error of the coarse
 # lattice over those at n (measured 2D 1.96 / 1.94 and 1.84 / 1.78, 3D 3.96 / 7.19 and
