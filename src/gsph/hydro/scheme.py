@@ -89,7 +89,8 @@ class Scheme:
         """The scheme as a run in ``dim`` dimensions uses it: itself where a kernel was
         given, else a copy with the dimension's default kernel (:data:`DEFAULT_KERNELS_3D`
         in 3D, the Gaussian otherwise) and, unless c_smooth was given, that kernel's
-        c_smooth.
+        c_smooth. ``default_kernel`` says whether a scheme's kernel is still left to the
+        dimension (False on the copy).
 
         >>> from gsph.hydro import Godunov
         >>> Godunov().for_dimension(3).kernel
