@@ -523,9 +523,9 @@ class Simulation:
         else:
             gpos, gvel = np.empty((0, 3)), np.empty((0, 3))
             parent, flip = np.empty(0, np.int64), np.empty((0, 3))
-        rho = None
+        rho, omega = None, np.empty(0)
         if self._next_density is not None:
-            pairs, rho, rho_star, _ = self._next_density
+            pairs, rho, rho_star, omega = self._next_density
             self._next_density = None
             if pairs.rows is not None and (rows is None
                                            or not np.array_equal(pairs.rows[:n], rows)):
@@ -548,8 +548,14 @@ class Simulation:
         rule = self._h_rule
         q_max = rule.kernel.q_max
         sub = pairs if rows is None else pairs.touching(rows)
+        grad_h = getattr(rule, "grad_h", False)  # the grad-h force needs Omega
         if rho is None:
-            rho, rho_star = self._density_sums(sub, f.mass, f.h, n, np.empty(0))
+            omega = np.empty(n if grad_h else 0)
+            rho, rho_star = self._density_sums(sub, f.mass, f.h, n, omega)
+        elif grad_h and len(omega) != n:
+            omega = np.empty(n)
+            self._density_sums(sub, f.mass, f.h, n, omega)
+        f.omega = omega if grad_h else None
         if rows is not None:
             rho = np.where(rows, rho, stale.rho)
         f.rho[:n] = rho

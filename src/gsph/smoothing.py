@@ -96,7 +96,8 @@ def consistent_h(sim, rows=None, dt=None):
         if not todo.size:  # the final pass: the sums at h check the rows
             dh_terms = sim.gravity is not None and sim.gravity.dh_terms
             pairs, copies = search(h, None if dh_terms else some)
-            omega = np.empty(n if dh_terms else 0)
+            # Omega for the softening's dh/dx terms and the grad-h force
+            omega = np.empty(n if dh_terms or getattr(rule, "grad_h", False) else 0)
             rho, rho_star = sim._density_sums(pairs, sim.mass[copies], h[copies], n,
                                                omega)
             res = h[rows] / smoothing_length(sim.mass[rows], rho_star[rows], d,

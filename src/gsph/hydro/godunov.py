@@ -91,7 +91,6 @@ from .._jit import PAIR_CHUNK, hot_loop
 from ..gravity.softening import OMEGA_MIN
 from ..kernels import GAUSSIAN_SMOOTH, WENDLAND_C4, Gaussian, wendland_shape
 from ..neighbours import pair_vector
-from .density import density_sums
 from .riemann import solve, solver_code
 from .scheme import Scheme, check_choice, check_number
 
@@ -625,8 +624,9 @@ class Godunov(Scheme):
         of step n (the rule of configs written before the option).
     grad_h : bool
         True: each side's kernel term of the pair force divided by its particle's Omega
-        (the grad-h terms of Springel & Hernquist 2002; module docstring), which costs one
-        more density pass per step; global time steps only. Default False (I02's force).
+        (the grad-h terms of Springel & Hernquist 2002; module docstring; Omega from the
+        density sums of the step's smoothing lengths); global time steps only. Default
+        False (I02's force).
     energy_split : {"riemann", "kernel"}
         How a pair's heating is shared between its two particles (module docstring):
         "riemann" (default, I02), by the contact velocity of its Riemann problem;
@@ -702,8 +702,7 @@ class Godunov(Scheme):
                              f"velocities (ghosts included), got {vel_drift.shape}")
         acc = np.empty((n_rows, 3))
         work = np.empty(n_rows)
-        variant = self._variant(self._inv_omega(pairs, state, n_rows) if self.grad_h
-                                else None)
+        variant = self._variant(self._inv_omega(state) if self.grad_h else None)
         pair_fluxes(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
                     pairs.owner, state.rho, state.p, state.c, state.vel, state.h, state.grad_rho,
                     state.grad_p, state.grad_v, dt, state.gamma, self.order,
@@ -720,15 +719,12 @@ class Godunov(Scheme):
             return inv_omega, True
         return () if inv_omega is None else (inv_omega,)
 
-    def _inv_omega(self, pairs, state, n_rows):
-        """1/Omega of every row of ``state`` (Omega of rho* over ``pairs``, bounded below
-        by OMEGA_MIN; ghosts and images take their particle's), for the grad-h force."""
-        omega = np.empty(n_rows)
-        density_sums(pairs.n_pairs, pairs.i, pairs.j, pairs.pos, pairs.wrap, pairs.half,
-                     pairs.owner, n_rows, state.mass, state.h, self.c_smooth, state.dim,
-                     state.norm, self.kernel.smooth_norm(state.dim), self.kernel.q_max,
-                     self.kernel.code, omega)
-        inv = 1.0 / np.maximum(omega, OMEGA_MIN)
+    @staticmethod
+    def _inv_omega(state):
+        """1/Omega of every row of ``state`` (``state.omega``: Omega of rho* of the real
+        particles, from the density sums that prepared it; bounded below by OMEGA_MIN;
+        ghosts and images take their particle's), for the grad-h force."""
+        inv = 1.0 / np.maximum(state.omega, OMEGA_MIN)
         return np.concatenate([inv, inv[state.parent]])
 
     def _moment_table(self, dim):
