@@ -548,7 +548,7 @@ class Simulation:
         rule = self._h_rule
         q_max = rule.kernel.q_max
         sub = pairs if rows is None else pairs.touching(rows)
-        grad_h = getattr(rule, "grad_h", False)  # the grad-h force needs Omega
+        grad_h = rule.grad_h  # the grad-h force needs Omega
         if rho is None:
             omega = np.empty(n if grad_h else 0)
             rho, rho_star = self._density_sums(sub, f.mass, f.h, n, omega)

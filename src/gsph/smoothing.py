@@ -97,7 +97,7 @@ def consistent_h(sim, rows=None, dt=None):
             dh_terms = sim.gravity is not None and sim.gravity.dh_terms
             pairs, copies = search(h, None if dh_terms else some)
             # Omega for the softening's dh/dx terms and the grad-h force
-            omega = np.empty(n if dh_terms or getattr(rule, "grad_h", False) else 0)
+            omega = np.empty(n if dh_terms or rule.grad_h else 0)
             rho, rho_star = sim._density_sums(pairs, sim.mass[copies], h[copies], n,
                                                omega)
             res = h[rows] / smoothing_length(sim.mass[rows], rho_star[rows], d,

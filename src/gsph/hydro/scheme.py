@@ -54,6 +54,9 @@ class Scheme:
     """
 
     name = None
+    #: Whether the pair force takes the grad-h (Omega) factors, so that the prepared
+    #: fields must carry Omega (an option of :class:`gsph.hydro.Godunov`).
+    grad_h = False
 
     def _set_common(self, cfl, eta, c_smooth, kernel, smoothing="consistent"):
         """cfl in (0, 1]; h = eta (m/rho*)^(1/d), rho* summed with width c_smooth h
